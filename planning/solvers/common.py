@@ -1,0 +1,68 @@
+"""Pieces every tree search shares: budgets, UCB constants, rollouts."""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+from planning.core.pomdp import POMDP
+
+
+@dataclass(frozen=True)
+class SearchBudget:
+    """Stop when either limit is reached; at least one must be set."""
+
+    num_sims: int | None
+    max_seconds: float | None
+
+    def __post_init__(self) -> None:
+        if self.num_sims is None and self.max_seconds is None:
+            raise ValueError("solver budget: set num_sims and/or max_seconds")
+        if self.num_sims is not None and self.num_sims < 1:
+            raise ValueError(f"solver.num_sims must be >= 1, got {self.num_sims}")
+        if self.max_seconds is not None and not self.max_seconds > 0:
+            raise ValueError(f"solver.max_seconds must be > 0, got {self.max_seconds}")
+
+    def iterations(self):
+        """Yield simulation indices until the budget is spent (time checked every 16 simulations)."""
+        limit = self.num_sims if self.num_sims is not None else 1 << 62
+        deadline = None if self.max_seconds is None else time.perf_counter() + self.max_seconds
+        i = 0
+        while i < limit:
+            if deadline is not None and (i & 15) == 0 and time.perf_counter() > deadline:
+                return
+            yield i
+            i += 1
+
+
+def validate_common(name: str, max_depth: int, ucb_c: float | None) -> None:
+    """Fail before any work on a bad search setting, naming the field."""
+    if max_depth < 1:
+        raise ValueError(f"{name}.max_depth must be >= 1, got {max_depth}")
+    if ucb_c is not None and ucb_c < 0:
+        raise ValueError(f"{name}.ucb_c must be >= 0, got {ucb_c}")
+
+
+def default_ucb_c(domain: POMDP, ucb_c: float | None) -> float:
+    """The UCB exploration constant: the configured one, else the domain's one-step reward range."""
+    if ucb_c is not None:
+        return ucb_c
+    lo, hi = domain.info.reward_range
+    return float(hi - lo)
+
+
+def domain_rollout(domain: POMDP, state, depth: int, rng) -> float:
+    """Discounted return over ``depth`` steps of the domain's ``rollout_action`` heuristic if it has one,
+    else of uniformly random actions from its schema."""
+    gamma = domain.info.discount
+    step = domain.step
+    policy = getattr(domain, "rollout_action", None)
+    sample = domain.action_schema.sample
+    total, discount = 0.0, 1.0
+    for _ in range(depth):
+        action = policy(state, rng) if policy is not None else sample(rng)
+        state, _, reward, done = step(state, action, rng)
+        total += discount * reward
+        if done:
+            break
+        discount *= gamma
+    return total

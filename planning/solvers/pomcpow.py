@@ -1,0 +1,196 @@
+"""POMCPOW (Sunberg & Kochenderfer 2018): action and observation progressive widening with weighted
+particle beliefs at observation nodes. With ``hpw=True`` actions are chosen by Hierarchical Progressive
+Widening (Algorithm 3 of the STRUG paper). An optional belief-dependent reward (``planning.core.belief_reward``)
+is added to the domain reward at every observation node: the STRUG and entropy-regularized solvers are
+this search with such a reward.
+
+Correctness note pinned by a test: a particle appended to an existing observation node is weighted by
+Z(o_node | s, a, s'), the likelihood of *that node's own* observation, not of the observation the
+simulation happened to generate.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+from planning.core.belief import ParticleBelief
+from planning.core.belief_reward import BeliefDependentReward
+from planning.core.pomdp import POMDP
+from planning.core.random_source import FastRandom
+from planning.solvers.common import SearchBudget, default_ucb_c, domain_rollout, validate_common
+from planning.solvers.tree import ActionNode, BeliefNode, ObsNode, select_action, tree_stats
+
+
+@dataclass(frozen=True)
+class POMCPOWConfig:
+    """POMCPOW hyperparameters (also the Hydra schema of ``solver=pomcpow``)."""
+
+    num_sims: int | None = 1000
+    """Simulations per decision (None: only max_seconds limits)."""
+    max_seconds: float | None = None
+    """Wall-clock seconds per decision (None: only num_sims limits)."""
+    ucb_c: float | None = None
+    """UCB exploration constant; None uses the domain's one-step reward range."""
+    max_depth: int = 50
+    """Deepest tree-plus-rollout depth of a simulation."""
+    rollout: str = "random"
+    """'random' (uniform schema actions) or 'domain' (the domain's rollout_action heuristic, if any)."""
+    k_action: float = 4.0
+    """Action widening: a node holds at most k_action * N^alpha_action actions."""
+    alpha_action: float = 0.25
+    """Action widening exponent."""
+    k_obs: float = 4.0
+    """Observation widening: an action node holds at most k_obs * N^alpha_obs observations."""
+    alpha_obs: float = 0.1
+    """Observation widening exponent."""
+    action_widening: bool | None = None
+    """Widen actions; None: only when the schema has continuous parameters (else all actions are tried)."""
+    hpw: bool = False
+    """Hierarchical Progressive Widening: discrete choices by UCB, then widening of continuous parameters."""
+
+    def __post_init__(self) -> None:
+        SearchBudget(self.num_sims, self.max_seconds)
+        validate_common(type(self).__name__, self.max_depth, self.ucb_c)
+        if self.rollout not in ("random", "domain"):
+            raise ValueError(f"rollout must be 'random' or 'domain', got {self.rollout!r}")
+        for name in ("k_action", "k_obs"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
+        for name in ("alpha_action", "alpha_obs"):
+            if not 0 <= getattr(self, name) <= 1:
+                raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
+
+
+class POMCPOW:
+    """``plan(belief, rng) -> (action, info)``; ``belief_reward`` adds R(s, a, b, b') to the domain reward."""
+
+    def __init__(
+        self,
+        domain: POMDP,
+        config: POMCPOWConfig = POMCPOWConfig(),
+        belief_reward: BeliefDependentReward | None = None,
+    ) -> None:
+        self.domain = domain
+        self.config = config
+        self.c = default_ucb_c(domain, config.ucb_c)
+        self.belief_reward = belief_reward
+        self.schema = domain.action_schema
+        widen = config.action_widening
+        self.action_widening = (not self.schema.is_discrete) if widen is None else widen
+        self.all_actions = self.schema.prefixes() if self.schema.is_discrete else None
+        self.continuous_obs = domain.info.continuous_observations
+        self.loglik = getattr(domain, "obs_log_likelihood", None)
+        if self.continuous_obs and self.loglik is None:
+            raise ValueError(f"pomcpow needs obs_log_likelihood for continuous observations ({domain.info.name})")
+
+    def plan(self, belief: ParticleBelief, rng) -> tuple[tuple, dict[str, Any]]:
+        """Search from ``belief``; return the action with the highest value estimate and search counts."""
+        frng = FastRandom.wrap(rng)
+        t0 = time.perf_counter()
+        root = BeliefNode()
+        if self.belief_reward is not None:
+            root.summary = self.belief_reward.root_belief(belief, rng)
+        cumulative = _cumulative(belief.probabilities)
+        sims, deepest = 0, 0
+        for _ in SearchBudget(self.config.num_sims, self.config.max_seconds).iterations():
+            state = belief.particles[frng.choice_index(cumulative)]
+            deepest = max(deepest, self._simulate(state, root, frng))
+            sims += 1
+        best = max((a for a in root.actions if a.n > 0), key=lambda a: a.q)
+        info = {"simulations": sims, "seconds": time.perf_counter() - t0, "depth_reached": deepest}
+        info.update(tree_stats(root))
+        info["chosen_bonus"] = _mean_bonus(best)
+        return best.action, info
+
+    def _simulate(self, state, node: BeliefNode, rng: FastRandom) -> int:
+        """One simulation from ``node`` (iterative: a path of (belief node, action node, reward) is backed up)."""
+        domain, cfg = self.domain, self.config
+        gamma = domain.info.discount
+        path: list[tuple[BeliefNode, ActionNode, float]] = []
+        depth, value = 0, 0.0
+        while depth < cfg.max_depth:
+            anode = select_action(self, node, rng)
+            onode, state, reward, done, new = self._transition(node, anode, state, rng)
+            reward += onode.bonus
+            path.append((node, anode, reward))
+            depth += 1
+            if done:
+                break
+            if new:
+                value = self._rollout(state, cfg.max_depth - depth, rng)
+                break
+            node = onode
+        for bnode, anode, reward in reversed(path):
+            value = reward + gamma * value
+            bnode.n += 1
+            anode.n += 1
+            anode.q += (value - anode.q) / anode.n
+            if anode.prefix_stats is not None:
+                for stat in anode.prefix_stats:
+                    stat[0] += 1
+                    stat[1] += (value - stat[1]) / stat[0]
+        return depth
+
+    def _transition(self, node: BeliefNode, anode: ActionNode, state, rng: FastRandom):
+        """Step the model and place the result under an observation child of ``anode``.
+
+        Returns (obs node, next state, reward, done, whether the obs node is new).
+        """
+        cfg = self.config
+        sp, obs, reward, done = self.domain.step(state, anode.action, rng)
+        if self.continuous_obs and len(anode.obs_list) > cfg.k_obs * anode.n ** cfg.alpha_obs:
+            onode = anode.pick_observation(rng)
+            weight = math.exp(self.loglik(onode.obs, sp, anode.action))  # the node's own observation
+            onode.push(sp, reward, done, weight)
+            sp, reward, done = onode.sample_particle(rng)
+            onode.m += 1
+            return onode, sp, reward, done, False
+        onode = anode.obs_children.get(obs)
+        new = onode is None
+        if new:
+            onode = anode.add_observation(obs)
+            if self.belief_reward is not None and node.summary is not None:
+                onode.summary = self.belief_reward.next_belief(node.summary, anode.action, obs, rng)
+                onode.bonus = self.belief_reward(state, anode.action, node.summary, onode.summary)
+        onode.m += 1
+        weight = math.exp(self.loglik(obs, sp, anode.action)) if self.continuous_obs else 1.0
+        onode.push(sp, reward, done, weight)
+        if new:
+            return onode, sp, reward, done, True
+        sp, reward, done = onode.sample_particle(rng)
+        return onode, sp, reward, done, False
+
+    def _rollout(self, state, depth: int, rng) -> float:
+        if depth <= 0:
+            return 0.0
+        if self.config.rollout == "domain":
+            return domain_rollout(self.domain, state, depth, rng)
+        return _schema_rollout(self.domain, state, depth, rng)
+
+
+def _schema_rollout(domain: POMDP, state, depth: int, rng) -> float:
+    gamma, step, sample = domain.info.discount, domain.step, domain.action_schema.sample
+    total, discount = 0.0, 1.0
+    for _ in range(depth):
+        state, _, reward, done = step(state, sample(rng), rng)
+        total += discount * reward
+        if done:
+            break
+        discount *= gamma
+    return total
+
+
+def _mean_bonus(anode: ActionNode) -> float:
+    children = list(anode.obs_children.values())
+    total = sum(o.m for o in children)
+    return sum(o.bonus * o.m for o in children) / total if total else 0.0
+
+
+def _cumulative(probabilities) -> list[float]:
+    total, out = 0.0, []
+    for p in probabilities:
+        total += float(p)
+        out.append(total)
+    return out

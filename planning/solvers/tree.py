@@ -1,0 +1,164 @@
+"""Belief-tree nodes and action selection (all actions, action progressive widening, or HPW)."""
+from __future__ import annotations
+
+import bisect
+import math
+from typing import Any
+
+
+class BeliefNode:
+    """A history h: visit count, action children, and the belief-dependent reward's summary of b(h)."""
+
+    __slots__ = ("n", "actions", "action_index", "hpw", "summary")
+
+    def __init__(self) -> None:
+        self.n = 0
+        self.actions: list[ActionNode] = []
+        self.action_index: dict = {}
+        self.hpw: dict | None = None  # partial discrete prefix -> [n, q] and prefix -> continuous children
+        self.summary: Any = None
+
+
+class ActionNode:
+    """A history-action pair ha: Q estimate, visit count and observation children."""
+
+    __slots__ = ("action", "n", "q", "obs_children", "obs_list", "prefix_stats")
+
+    def __init__(self, action: tuple, prefix_stats: list | None = None) -> None:
+        self.action = action
+        self.n = 0
+        self.q = 0.0
+        self.obs_children: dict = {}
+        self.obs_list: list[ObsNode] = []
+        self.prefix_stats = prefix_stats  # HPW: the [n, q] cells of this action's discrete prefixes
+
+    def add_observation(self, obs) -> "ObsNode":
+        node = ObsNode(obs)
+        self.obs_children[obs] = node
+        self.obs_list.append(node)
+        return node
+
+    def pick_observation(self, rng) -> "ObsNode":
+        """An existing child drawn in proportion to how often it was generated, M(hao)."""
+        total = 0
+        for o in self.obs_list:
+            total += o.m
+        x = rng.random() * total
+        for o in self.obs_list:
+            x -= o.m
+            if x < 0:
+                return o
+        return self.obs_list[-1]
+
+
+class ObsNode(BeliefNode):
+    """A history hao with its weighted particles (s', r, done) and the bonus of reaching it."""
+
+    __slots__ = ("obs", "m", "states", "rewards", "dones", "cum_w", "bonus")
+
+    def __init__(self, obs) -> None:
+        super().__init__()
+        self.obs = obs
+        self.m = 0
+        self.states: list = []
+        self.rewards: list[float] = []
+        self.dones: list[bool] = []
+        self.cum_w: list[float] = []
+        self.bonus = 0.0
+
+    def push(self, state, reward: float, done: bool, weight: float) -> None:
+        self.states.append(state)
+        self.rewards.append(reward)
+        self.dones.append(done)
+        self.cum_w.append((self.cum_w[-1] if self.cum_w else 0.0) + weight)
+
+    def sample_particle(self, rng) -> tuple:
+        """A stored (s', r, done) drawn by weight (uniformly if every weight underflowed to 0)."""
+        total = self.cum_w[-1]
+        if total > 0.0:
+            i = bisect.bisect_right(self.cum_w, rng.random() * total)
+            i = min(i, len(self.states) - 1)
+        else:
+            i = min(int(rng.random() * len(self.states)), len(self.states) - 1)
+        return self.states[i], self.rewards[i], self.dones[i]
+
+
+def _ucb_pick(children, parent_n: int, c: float, q_of, n_of):
+    """Argmax of UCB (eq. 10) over ``children``; an untried child is taken first."""
+    log_n = math.log(parent_n) if parent_n > 0 else 0.0
+    best, best_score = None, -math.inf
+    for child in children:
+        n = n_of(child)
+        if n == 0:
+            return child
+        score = q_of(child) + c * math.sqrt(log_n / n)
+        if score > best_score:
+            best, best_score = child, score
+    return best
+
+
+def select_action(search, node: BeliefNode, rng) -> ActionNode:
+    """Choose an action child of ``node`` by the search's strategy, creating children as widening allows."""
+    cfg = search.config
+    if cfg.hpw:
+        return _select_hpw(search, node, rng)
+    if not search.action_widening:
+        if not node.actions:
+            node.actions = [ActionNode(a) for a in search.all_actions]
+    elif len(node.actions) <= cfg.k_action * node.n ** cfg.alpha_action:
+        action = search.schema.sample(rng)
+        if action not in node.action_index:
+            node.action_index[action] = child = ActionNode(action)
+            node.actions.append(child)
+    return _ucb_pick(node.actions, node.n, search.c, _q, _n)
+
+
+def _select_hpw(search, node: BeliefNode, rng) -> ActionNode:
+    """Algorithm 3: each discrete choice by UCB over partial prefixes, then widened continuous parameters."""
+    schema, cfg = search.schema, search.config
+    if node.hpw is None:
+        node.hpw = {}
+    table = node.hpw
+    prefix: tuple = ()
+    parent_n = node.n
+    cells = []
+    for choice in schema.discrete:
+        options = [prefix + (opt,) for opt in choice.options]
+        for p in options:
+            if p not in table:
+                table[p] = [0, 0.0]
+        prefix = _ucb_pick(options, parent_n, search.c, lambda p: table[p][1], lambda p: table[p][0])
+        cells.append(table[prefix])
+        parent_n = table[prefix][0]
+    key = ("continuous", prefix)
+    children = table.setdefault(key, [])
+    has_params = bool(schema.params(prefix))
+    if not children or (has_params and len(children) <= cfg.k_action * parent_n ** cfg.alpha_action):
+        action = prefix + schema.sample_continuous(prefix, rng)
+        child = ActionNode(action, prefix_stats=cells)
+        children.append(child)
+        node.actions.append(child)
+    return _ucb_pick(children, parent_n, search.c, _q, _n)
+
+
+def _q(a: ActionNode) -> float:
+    return a.q
+
+
+def _n(a: ActionNode) -> int:
+    return a.n
+
+
+def tree_stats(root: BeliefNode) -> dict[str, Any]:
+    """Counts for ``plan()`` info: tree size, root visit counts and value estimates."""
+    size, stack = 0, [root]
+    while stack:
+        node = stack.pop()
+        size += 1
+        for a in node.actions:
+            stack.extend(a.obs_list)
+    return {
+        "tree_size": size,
+        "visits": {repr(a.action): a.n for a in root.actions},
+        "q_values": {repr(a.action): a.q for a in root.actions},
+    }
