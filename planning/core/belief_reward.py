@@ -2,9 +2,15 @@
 
 A tree search cannot afford a full belief per node, so a belief-dependent reward works on its own
 summary of the node's belief: ``root_belief`` makes the summary at the root, ``next_belief`` the child's
-summary after (action, obs), and ``__call__(state, action, b, b_next)`` the reward. ``RootParticles``
-is the summary STRUG's eq. 8 needs and entropy bonuses can use: the M root particles, each carried along
-the node's action history, weighted by prior times the likelihood of the node's observation history.
+summary after (action, obs), ``__call__(state, action, b, b_next)`` the reward of one realized
+observation, and ``expected(b, action, rng)`` its expectation over the observation, E_o[R(s, a, b, b')],
+which is what the searches add (eq. 7-8 define the TRU gain as that expectation; using one sampled
+observation instead lets a single contradicting observation give a large negative bonus that the UCB
+constant cannot overcome).
+
+``RootParticles`` is the summary that STRUG's eq. 8 needs and that entropy bonuses use: the M root
+particles, each carried along the node's action history, weighted by prior times the likelihood of the
+node's observation history.
 """
 from __future__ import annotations
 
@@ -28,6 +34,8 @@ class BeliefDependentReward(Protocol):
 
     def __call__(self, state, action: Action, b: Any, b_next: Any) -> float: ...
 
+    def expected(self, b: Any, action: Action, rng) -> float: ...
+
 
 @dataclass(frozen=True)
 class RootParticles:
@@ -39,12 +47,16 @@ class RootParticles:
     @property
     def weights(self) -> np.ndarray:
         """Normalized weights over the M root particles, shape (M,); uniform if all are -inf."""
-        lw = self.log_weights
-        top = np.max(lw)
-        if not math.isfinite(top):
-            return np.full(len(lw), 1.0 / len(lw))
-        w = np.exp(lw - top)
-        return w / w.sum()
+        return normalized(self.log_weights)
+
+
+def normalized(log_weights: np.ndarray) -> np.ndarray:
+    """exp(log_weights) normalized to sum 1; uniform if every entry is -inf."""
+    top = np.max(log_weights)
+    if not math.isfinite(top):
+        return np.full(len(log_weights), 1.0 / len(log_weights))
+    w = np.exp(log_weights - top)
+    return w / w.sum()
 
 
 def sample_root_particles(belief: ParticleBelief, m: int, rng) -> RootParticles:
@@ -55,19 +67,23 @@ def sample_root_particles(belief: ParticleBelief, m: int, rng) -> RootParticles:
     return RootParticles(tuple(drawn.particles), np.zeros(m))
 
 
+def _require_likelihood(domain: POMDP) -> None:
+    if not has_obs_likelihood(domain):
+        raise TypeError(f"{domain.info.name} has no obs_log_likelihood; belief-dependent rewards need it")
+
+
 def advance_root_particles(domain: POMDP, b: RootParticles, action: Action, obs, rng) -> RootParticles:
     """Carry each root particle through ``action`` and weight it by Z(obs | s', action).
 
-    Needs the domain's ``obs_log_likelihood``; the latent parameters are assumed static (STRUG's first
-    assumption), so carrying each particle forward with one sampled transition keeps its identity.
+    The latent parameters are assumed static (STRUG's first assumption), so carrying each particle
+    forward with one sampled transition keeps its identity.
     """
-    if not has_obs_likelihood(domain):
-        raise TypeError(f"{domain.info.name} has no obs_log_likelihood; belief-dependent rewards need it")
-    step, loglik = domain.step, domain.obs_log_likelihood
+    _require_likelihood(domain)
+    step, loglik, terminal = domain.step, domain.obs_log_likelihood, domain.is_terminal
     states = []
     log_w = b.log_weights.copy()
     for j, s in enumerate(b.states):
-        if domain.is_terminal(s):
+        if terminal(s):
             states.append(s)
             continue
         sp = step(s, action, rng).next_state
@@ -75,3 +91,56 @@ def advance_root_particles(domain: POMDP, b: RootParticles, action: Action, obs,
         log_w[j] += loglik(obs, sp, action)
     return RootParticles(tuple(states), log_w)
 
+
+@dataclass
+class UncertaintyReduction:
+    """beta * (U(b) - U(b')) for an uncertainty measure U of root-particle beliefs.
+
+    Subclasses define ``uncertainty(b: RootParticles) -> float``. Summaries are (RootParticles, U).
+    Transitions that end the episode bring no usable information and earn no bonus.
+    """
+
+    domain: POMDP
+    beta: float
+    observation_samples: int = 8
+
+    def uncertainty(self, b: RootParticles) -> float:  # pragma: no cover - abstract
+        raise TypeError(f"{type(self).__name__} must define uncertainty()")
+
+    def root_particles(self, belief: ParticleBelief, rng) -> RootParticles:  # pragma: no cover - abstract
+        raise TypeError(f"{type(self).__name__} must define root_particles()")
+
+    def root_belief(self, belief: ParticleBelief, rng) -> tuple[RootParticles, float]:
+        root = self.root_particles(belief, rng)
+        return root, self.uncertainty(root)
+
+    def next_belief(self, b, action, obs, rng) -> tuple[RootParticles, float]:
+        nxt = advance_root_particles(self.domain, b[0], action, obs, rng)
+        return nxt, self.uncertainty(nxt)
+
+    def __call__(self, state, action, b, b_next) -> float:
+        return self.beta * (b[1] - b_next[1])
+
+    def expected(self, b, action, rng) -> float:
+        """beta * (U(b) - E_o[U(b')]), o drawn from the root particles' own predictive distribution."""
+        _require_likelihood(self.domain)
+        particles, u_now = b
+        if u_now == 0.0 or self.beta == 0.0:
+            return 0.0
+        step, loglik = self.domain.step, self.domain.obs_log_likelihood
+        moved = [step(s, action, rng) for s in particles.states]
+        weights = particles.weights
+        cumulative = np.cumsum(weights)
+        draws: dict = {}
+        for _ in range(self.observation_samples):
+            j = min(int(np.searchsorted(cumulative, rng.random() * cumulative[-1], side="right")), len(moved) - 1)
+            key = moved[j].observation if not moved[j].done else None
+            draws[key] = draws.get(key, 0) + 1
+        total = 0.0
+        for obs, count in draws.items():
+            if obs is None:  # the episode ended: nothing learned
+                total += count * u_now
+                continue
+            log_w = particles.log_weights + np.array([loglik(obs, m.next_state, action) for m in moved])
+            total += count * self.uncertainty(RootParticles(tuple(m.next_state for m in moved), log_w))
+        return self.beta * (u_now - total / self.observation_samples)

@@ -65,6 +65,9 @@ def run_episode(
     if keep_beliefs:
         result.beliefs.append(belief)
     discount = 1.0
+    reset = getattr(planner, "reset", None)
+    if reset is not None:  # a planner with per-episode phases (active learning) starts afresh
+        reset()
     for _ in range(horizon):
         t0 = time.perf_counter()
         action, info = planner.plan(belief, agent_rng)

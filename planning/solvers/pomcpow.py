@@ -49,10 +49,19 @@ class POMCPOWConfig:
     """Widen actions; None: only when the schema has continuous parameters (else all actions are tried)."""
     hpw: bool = False
     """Hierarchical Progressive Widening: discrete choices by UCB, then widening of continuous parameters."""
+    decide_by: str = "augmented"
+    """Root decision by the 'augmented' value (domain + belief-dependent reward, as Algorithm 2 returns)
+    or by the 'task' value (domain reward alone; the bonus then only steers the search)."""
+    observation_samples: int = 8
+    """Observations drawn to estimate a belief-dependent reward's expectation E_o[.] (when one is used)."""
 
     def __post_init__(self) -> None:
         SearchBudget(self.num_sims, self.max_seconds)
         validate_common(type(self).__name__, self.max_depth, self.ucb_c)
+        if self.decide_by not in ("augmented", "task"):
+            raise ValueError(f"decide_by must be 'augmented' or 'task', got {self.decide_by!r}")
+        if self.observation_samples < 1:
+            raise ValueError(f"observation_samples must be >= 1, got {self.observation_samples}")
         if self.rollout not in ("random", "domain"):
             raise ValueError(f"rollout must be 'random' or 'domain', got {self.rollout!r}")
         for name in ("k_action", "k_obs"):
@@ -76,6 +85,7 @@ class POMCPOW:
         self.config = config
         self.c = default_ucb_c(domain, config.ucb_c)
         self.belief_reward = belief_reward
+        self._belief_reward = belief_reward
         self.schema = domain.action_schema
         widen = config.action_widening
         self.action_widening = (not self.schema.is_discrete) if widen is None else widen
@@ -87,21 +97,29 @@ class POMCPOW:
 
     def plan(self, belief: ParticleBelief, rng) -> tuple[tuple, dict[str, Any]]:
         """Search from ``belief``; return the action with the highest value estimate and search counts."""
+        return self.search(belief, rng, self.belief_reward)
+
+    def search(self, belief: ParticleBelief, rng, belief_reward: BeliefDependentReward | None):
+        """``plan`` with an explicit belief-dependent reward (STRUG builds a new one per decision)."""
+        self._belief_reward = belief_reward
         frng = FastRandom.wrap(rng)
         t0 = time.perf_counter()
         root = BeliefNode()
-        if self.belief_reward is not None:
-            root.summary = self.belief_reward.root_belief(belief, rng)
+        if belief_reward is not None:
+            root.summary = belief_reward.root_belief(belief, frng)
         cumulative = _cumulative(belief.probabilities)
         sims, deepest = 0, 0
         for _ in SearchBudget(self.config.num_sims, self.config.max_seconds).iterations():
             state = belief.particles[frng.choice_index(cumulative)]
             deepest = max(deepest, self._simulate(state, root, frng))
             sims += 1
-        best = max((a for a in root.actions if a.n > 0), key=lambda a: a.q)
+        if self.config.decide_by == "task":
+            best = max((a for a in root.actions if a.n > 0), key=lambda a: a.q_task)
+        else:
+            best = max((a for a in root.actions if a.n > 0), key=lambda a: a.q)
         info = {"simulations": sims, "seconds": time.perf_counter() - t0, "depth_reached": deepest}
         info.update(tree_stats(root))
-        info["chosen_bonus"] = _mean_bonus(best)
+        info["chosen_bonus"] = best.bonus or 0.0
         return best.action, info
 
     def _simulate(self, state, node: BeliefNode, rng: FastRandom) -> int:
@@ -110,10 +128,13 @@ class POMCPOW:
         gamma = domain.info.discount
         path: list[tuple[BeliefNode, ActionNode, float]] = []
         depth, value = 0, 0.0
+        reward_fn = self._belief_reward
         while depth < cfg.max_depth:
             anode = select_action(self, node, rng)
+            if anode.bonus is None:
+                has_summary = reward_fn is not None and node.summary is not None
+                anode.bonus = reward_fn.expected(node.summary, anode.action, rng) if has_summary else 0.0
             onode, state, reward, done, new = self._transition(node, anode, state, rng)
-            reward += onode.bonus
             path.append((node, anode, reward))
             depth += 1
             if done:
@@ -122,11 +143,14 @@ class POMCPOW:
                 value = self._rollout(state, cfg.max_depth - depth, rng)
                 break
             node = onode
+        task_value = value
         for bnode, anode, reward in reversed(path):
-            value = reward + gamma * value
+            value = reward + anode.bonus + gamma * value  # the augmented return the tree policy follows
+            task_value = reward + gamma * task_value  # the domain's return alone
             bnode.n += 1
             anode.n += 1
             anode.q += (value - anode.q) / anode.n
+            anode.q_task += (task_value - anode.q_task) / anode.n
             if anode.prefix_stats is not None:
                 for stat in anode.prefix_stats:
                     stat[0] += 1
@@ -151,9 +175,10 @@ class POMCPOW:
         new = onode is None
         if new:
             onode = anode.add_observation(obs)
-            if self.belief_reward is not None and node.summary is not None:
-                onode.summary = self.belief_reward.next_belief(node.summary, anode.action, obs, rng)
-                onode.bonus = self.belief_reward(state, anode.action, node.summary, onode.summary)
+            reward_fn = self._belief_reward
+            # Information that arrives with the episode's end is worth nothing: no bonus on terminal steps.
+            if reward_fn is not None and node.summary is not None and not done:
+                onode.summary = reward_fn.next_belief(node.summary, anode.action, obs, rng)
         onode.m += 1
         weight = math.exp(self.loglik(obs, sp, anode.action)) if self.continuous_obs else 1.0
         onode.push(sp, reward, done, weight)
@@ -180,12 +205,6 @@ def _schema_rollout(domain: POMDP, state, depth: int, rng) -> float:
             break
         discount *= gamma
     return total
-
-
-def _mean_bonus(anode: ActionNode) -> float:
-    children = list(anode.obs_children.values())
-    total = sum(o.m for o in children)
-    return sum(o.bonus * o.m for o in children) / total if total else 0.0
 
 
 def _cumulative(probabilities) -> list[float]:

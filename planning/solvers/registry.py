@@ -5,14 +5,20 @@ from dataclasses import fields
 from typing import Any
 
 from planning.core.pomdp import POMDP
+from planning.solvers.active_learning import ActiveLearning, ActiveLearningConfig
+from planning.solvers.entropy_regularized import EntropyRegularized, EntropyRegularizedConfig
 from planning.solvers.pomcp import POMCP, POMCPConfig
 from planning.solvers.pomcpow import POMCPOW, POMCPOWConfig
 from planning.solvers.random_policy import RandomConfig, RandomPolicy
+from planning.solvers.strug import STRUG, STRUGConfig
 
 SOLVERS: dict[str, tuple[type, type]] = {
     "random": (RandomPolicy, RandomConfig),
     "pomcp": (POMCP, POMCPConfig),
     "pomcpow": (POMCPOW, POMCPOWConfig),
+    "entropy_regularized": (EntropyRegularized, EntropyRegularizedConfig),
+    "active_learning": (ActiveLearning, ActiveLearningConfig),
+    "strug": (STRUG, STRUGConfig),
 }
 
 

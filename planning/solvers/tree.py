@@ -22,15 +22,17 @@ class BeliefNode:
 class ActionNode:
     """A history-action pair ha: Q estimate, visit count and observation children."""
 
-    __slots__ = ("action", "n", "q", "obs_children", "obs_list", "prefix_stats")
+    __slots__ = ("action", "n", "q", "obs_children", "obs_list", "prefix_stats", "bonus", "q_task")
 
     def __init__(self, action: tuple, prefix_stats: list | None = None) -> None:
         self.action = action
         self.n = 0
         self.q = 0.0
+        self.q_task = 0.0  # value of the domain reward alone (differs from q under a belief reward)
         self.obs_children: dict = {}
         self.obs_list: list[ObsNode] = []
         self.prefix_stats = prefix_stats  # HPW: the [n, q] cells of this action's discrete prefixes
+        self.bonus: float | None = None  # expected belief-dependent reward, computed on first visit
 
     def add_observation(self, obs) -> "ObsNode":
         node = ObsNode(obs)
@@ -52,9 +54,9 @@ class ActionNode:
 
 
 class ObsNode(BeliefNode):
-    """A history hao with its weighted particles (s', r, done) and the bonus of reaching it."""
+    """A history hao with its weighted particles (s', r, done)."""
 
-    __slots__ = ("obs", "m", "states", "rewards", "dones", "cum_w", "bonus")
+    __slots__ = ("obs", "m", "states", "rewards", "dones", "cum_w")
 
     def __init__(self, obs) -> None:
         super().__init__()
@@ -64,7 +66,6 @@ class ObsNode(BeliefNode):
         self.rewards: list[float] = []
         self.dones: list[bool] = []
         self.cum_w: list[float] = []
-        self.bonus = 0.0
 
     def push(self, state, reward: float, done: bool, weight: float) -> None:
         self.states.append(state)

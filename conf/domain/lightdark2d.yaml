@@ -1,0 +1,5 @@
+# domain=lightdark2d: the fields are the keyword arguments of the lightdark2d domain's constructor (planning/domains/lightdark2d.py),
+# with its defaults; override any of them, e.g. domain.discount=0.9 domain.max_steps=20.
+defaults:
+  - /schema/domain/lightdark2d@_here_
+  - _self_

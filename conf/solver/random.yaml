@@ -1,0 +1,5 @@
+# solver=random: the fields (and defaults) are those of its frozen config dataclass in
+# planning.solvers.registry.SOLVERS["random"]; override any of them, e.g. solver.num_sims=200.
+defaults:
+  - /schema/solver/random@_here_
+  - _self_

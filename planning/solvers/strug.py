@@ -1,0 +1,101 @@
+"""STRUG: Search with Task-Relevant Uncertainty Guidance (Curtis, Kaelbling & Jain, ICRA 2023).
+
+Each decision (Algorithm 2):
+1. draw M particles from the belief and find a max-reward open-loop plan on each, the particle taken as
+   the true state with its noise fixed (``determinize``: the domain's heuristic planner, else generic UCT);
+2. build the plan compatibility matrix S (M x M, Algorithm 1) with K rollouts per entry;
+3. run a POMCPOW-style belief-tree search with Hierarchical Progressive Widening (Algorithm 3) whose
+   reward is the domain reward plus beta * (TRU(b) - TRU(b')), TRU taken from the cached S (eq. 8) with the
+   M root particles weighted by prior times the likelihood of each node's observation history.
+
+Stated limits (as in the paper): the uncertain (latent) parameters must be static during an episode, since
+the root particles are carried along histories by their own transitions; and information-gathering
+actions must be reversible, since S is computed once at the root. STRUG checks that the domain offers the
+``obs_log_likelihood`` the root-particle weighting needs; a domain that declares ``static_latent = False``
+is rejected.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from planning.core.belief import ParticleBelief
+from planning.core.belief_reward import sample_root_particles
+from planning.core.pomdp import POMDP, has_obs_likelihood
+from planning.solvers.determinize import DeterminizedPlannerConfig, determinized_plan
+from planning.solvers.pomcpow import POMCPOW, POMCPOWConfig
+from planning.solvers.tru import TRUBonus, compatibility_matrix, task_relevant_uncertainty
+
+
+@dataclass(frozen=True)
+class STRUGConfig(POMCPOWConfig):
+    """STRUG hyperparameters (also the Hydra schema of ``solver=strug``); search fields as POMCPOW's."""
+
+    hpw: bool = True
+    """Hierarchical Progressive Widening (Algorithm 3)."""
+    beta: float = 10.0
+    """Weight of the task-relevant-uncertainty reduction bonus."""
+    num_plan_particles: int = 20
+    """M: particles that get their own determinized plan; S is M x M."""
+    rollouts: int = 5
+    """K: rollouts per entry of S."""
+    plan_horizon: int | None = None
+    """Longest per-particle plan; None uses the search's max_depth."""
+    use_domain_planner: bool = True
+    """Use the domain's heuristic_plan where it has one (else the generic determinized UCT)."""
+    planner_sims: int = 300
+    """Simulations of the generic determinized planner per particle."""
+    tru_mean_over_plans: bool = False
+    """Divide eq. 6's sum over the M plans by M, making TRU (and beta's meaning) independent of M."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.beta < 0:
+            raise ValueError(f"strug.beta must be >= 0, got {self.beta}")
+        if self.num_plan_particles < 1:
+            raise ValueError(f"strug.num_plan_particles must be >= 1, got {self.num_plan_particles}")
+        if self.rollouts < 1:
+            raise ValueError(f"strug.rollouts must be >= 1, got {self.rollouts}")
+        if self.plan_horizon is not None and self.plan_horizon < 1:
+            raise ValueError(f"strug.plan_horizon must be >= 1, got {self.plan_horizon}")
+
+
+class STRUG:
+    """``plan(belief, rng) -> (action, info)``; info has S, the root TRU, the chosen bonus and timings."""
+
+    def __init__(self, domain: POMDP, config: STRUGConfig = STRUGConfig()) -> None:
+        if not has_obs_likelihood(domain):
+            raise ValueError(f"strug needs {domain.info.name}.obs_log_likelihood to weight root particles")
+        if getattr(domain, "static_latent", True) is False:
+            raise ValueError(f"strug assumes static latent parameters; {domain.info.name} declares otherwise")
+        self.domain = domain
+        self.config = config
+        self.search = POMCPOW(domain, config)
+        self.planner_config = DeterminizedPlannerConfig(sims=config.planner_sims)
+
+    def plan(self, belief: ParticleBelief, rng) -> tuple[tuple, dict]:
+        cfg = self.config
+        horizon = cfg.plan_horizon or cfg.max_depth
+        t0 = time.perf_counter()
+        root = sample_root_particles(belief, cfg.num_plan_particles, rng)
+        plans = [
+            determinized_plan(self.domain, s, horizon, rng, self.planner_config, cfg.use_domain_planner)
+            for s in root.states
+        ]
+        t1 = time.perf_counter()
+        S = compatibility_matrix(self.domain, plans, root.states, cfg.rollouts, rng)
+        bonus_weight = cfg.beta / len(plans) if cfg.tru_mean_over_plans else cfg.beta
+        t2 = time.perf_counter()
+        action, info = self.search.search(belief, rng, TRUBonus(self.domain, bonus_weight, cfg.observation_samples, S=S, root=root))
+        t3 = time.perf_counter()
+        info.update(
+            S=S,
+            root_tru=task_relevant_uncertainty(S, root.weights),
+            plans=plans,
+            seconds_per_particle_planning=t1 - t0,
+            seconds_matrix=t2 - t1,
+            seconds_search=t3 - t2,
+        )
+        return action, info
