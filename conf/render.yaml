@@ -1,0 +1,15 @@
+# Render (dataset) stage: num_objects x configs (joint configurations) x views frames, in num_shards shards.
+# Defaults of every field live in the library dataclasses (RenderJob, SceneConfig, CameraConfig,
+# GeneratorConfig) through pipeline/render.py's schema; override any of them here or on the command line:
+# seed, num_objects, configs, views, open_probability, num_shards, scene.*, camera.*, object.generator.*
+defaults:
+  - render_schema
+  - _self_
+  - paths: default
+  - hydra: default
+  - object: mixed
+  - camera: head
+  - override hydra/launcher: joblib
+
+shard: null  # null: every shard in this process; -m shard=0,1 runs them in parallel (joblib)
+out_dir: ${paths.data_dir}/render/${object.name}_seed${object.seed}

@@ -1,0 +1,123 @@
+"""The render (dataset) job: N objects x C joint configurations x V views, split into shards.
+
+Object i goes to shard ``i % num_shards``. Object i is the generator's object of seed ``object_seed + i``
+(so ``object.seed`` alone fixes an object), or the given real folder. Its joint configurations and
+views come from ``SeedSequence(seed).spawn(num_objects)[i]``, so a shard's content does not depend on
+which other shards ran, nor in which process.
+"""
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from perception.assets.generator import generate_object
+from perception.assets.layout import GeneratorConfig
+from perception.assets.loader import load_partnet_mobility
+from perception.dataset.annotate import link_index_lut, link_mask, movable_link_annotations
+from perception.dataset.coco import coco_document
+from perception.dataset.shards import write_shard
+from perception.world.camera import CameraConfig, HeadCamera
+from perception.world.scene import CabinetWorld, SceneConfig
+from perception.world.views import object_bounds, sample_view
+
+
+@dataclass(frozen=True)
+class RenderJob:
+    """Everything that defines a dataset (its hash goes into the manifest)."""
+
+    num_objects: int = 4
+    configs: int = 2
+    """Random joint configurations per object."""
+    views: int = 4
+    """Camera views per joint configuration."""
+    open_probability: float = 0.7
+    """Chance that each joint is drawn open (uniform in its limits) rather than closed."""
+    num_shards: int = 2
+    seed: int = 0
+    object_seed: int = 0
+    generator: GeneratorConfig | None = GeneratorConfig()
+    """Generated objects; None when ``folder`` is given."""
+    folder: str | None = None
+    """A real PartNet-Mobility folder rendered instead of generated objects."""
+    scene: SceneConfig = SceneConfig()
+    camera: CameraConfig = CameraConfig()
+
+    def shard_objects(self, shard: int) -> list[int]:
+        return [i for i in range(self.num_objects) if i % self.num_shards == shard]
+
+    def object_folder(self, i: int, objects_dir: Path) -> Path:
+        if self.folder is not None:
+            return Path(self.folder)
+        return generate_object(self.generator, self.object_seed + i, objects_dir)
+
+    def as_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+def render_object(world: CabinetWorld, camera: HeadCamera, job: RenderJob, rng: np.random.Generator,
+                  first_image_id: int, on_frame: Callable[[], None] = lambda: None) -> tuple[dict, list[dict]]:
+    """Render ``job.configs x job.views`` frames of the object in ``world``; returns arrays and frame records."""
+    desc = world.desc
+    lut = link_index_lut(desc, world.segmentation_ids())
+    world.set_joint_positions(world.lower)
+    bounds = object_bounds(world)  # closed-state bounds: views do not zoom out when a door opens
+    n = job.configs * job.views
+    h, w = job.camera.height, job.camera.width
+    arrays = {"rgb": np.empty((n, h, w, 3), np.uint8), "depth": np.empty((n, h, w), np.float32),
+              "mask": np.empty((n, h, w), np.int16), "intrinsics": np.empty((n, 3, 3)),
+              "extrinsics": np.empty((n, 4, 4))}
+    records, k = [], 0
+    for _ in range(job.configs):
+        q = world.sample_joint_positions(rng, job.open_probability)
+        world.set_joint_positions(q)
+        base = world.base_pose()
+        for _ in range(job.views):
+            camera.set_pose(sample_view(world, camera.config, rng, bounds))
+            frame = camera.capture()
+            mask = link_mask(frame.entity_ids, lut)
+            arrays["rgb"][k], arrays["depth"][k], arrays["mask"][k] = frame.rgb, frame.depth, mask
+            arrays["intrinsics"][k], arrays["extrinsics"][k] = frame.intrinsics, frame.extrinsics
+            records.append({
+                "image_id": first_image_id + k,
+                "object": desc.name,
+                "object_folder": str(desc.folder),
+                "link_names": [link.name for link in desc.links],
+                "qpos": dict(zip(world.joint_names, map(float, q))),
+                "base_pose": base.tolist(),
+                "intrinsics": frame.intrinsics.tolist(),
+                "extrinsics": frame.extrinsics.tolist(),
+                "links": movable_link_annotations(desc, frame, mask, q, base),
+            })
+            k += 1
+            on_frame()
+    return arrays, records
+
+
+def render_shard(job: RenderJob, shard: int, out_dir: Path, on_frame: Callable[[], None] = lambda: None) -> Path:
+    """Render and atomically write shard ``shard`` of ``job`` under ``out_dir``; returns its folder."""
+    streams = np.random.SeedSequence(job.seed).spawn(job.num_objects)
+    frames_per_object = job.configs * job.views
+    parts, records, names = [], [], []
+    for i in job.shard_objects(shard):
+        desc = load_partnet_mobility(job.object_folder(i, Path(out_dir) / "objects"))
+        world = CabinetWorld(desc, job.scene)
+        camera = HeadCamera(world.scene, job.camera)
+        arrays, recs = render_object(world, camera, job, np.random.default_rng(streams[i]), i * frames_per_object,
+                                     on_frame)
+        parts.append(arrays)
+        records += recs
+        names.append(desc.name)
+    keys = ("rgb", "depth", "mask", "intrinsics", "extrinsics")
+    h, w = job.camera.height, job.camera.width
+    empty = {"rgb": (0, h, w, 3), "depth": (0, h, w), "mask": (0, h, w), "intrinsics": (0, 3, 3),
+             "extrinsics": (0, 4, 4)}
+    arrays = {k: np.concatenate([p[k] for p in parts]) if parts else np.zeros(empty[k]) for k in keys}
+    arrays["image_id"] = np.array([r["image_id"] for r in records], dtype=np.int64)
+    image_names = [f"shards/shard_{shard:05d}/frames.npz#rgb[{k}]" for k in range(len(records))]
+    coco = coco_document(records, arrays["mask"], image_names)
+    summary = {"frames": len(records), "objects": names}
+    return write_shard(out_dir, shard, arrays, {"annotations": {"frames": records}, "coco": coco, "summary": summary})

@@ -1,0 +1,94 @@
+"""Atomic, resumable dataset shards and the ``manifest.json`` that lists them.
+
+A shard is a folder ``shards/shard_XXXXX/`` written under a temporary name and renamed in one step, so a
+killed job leaves complete shards or none; a rerun skips complete shards and removes stale temporaries.
+"""
+from __future__ import annotations
+
+import fcntl
+import hashlib
+import json
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+
+SUMMARY = "summary.json"
+
+
+def config_hash(config: dict) -> str:
+    """Stable sha256 (16 hex digits) of a JSON-serialisable config."""
+    return hashlib.sha256(json.dumps(config, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+
+def shard_dir(out_dir: Path, index: int) -> Path:
+    return Path(out_dir) / "shards" / f"shard_{index:05d}"
+
+
+def is_complete(out_dir: Path, index: int) -> bool:
+    """A shard is complete once its folder exists under its final name (the rename is the commit)."""
+    return (shard_dir(out_dir, index) / SUMMARY).is_file()
+
+
+def write_shard(out_dir: Path, index: int, arrays: dict[str, np.ndarray], documents: dict[str, dict]) -> Path:
+    """Write ``arrays`` to ``frames.npz`` (uncompressed: writes stay cheap beside rendering) and each
+    document to ``<name>.json``, then commit the shard by renaming its folder. ``documents`` must hold
+    ``summary``."""
+    final = shard_dir(out_dir, index)
+    tmp = final.with_name(f".{final.name}.tmp-{os.getpid()}")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir(parents=True)
+    np.savez(tmp / "frames.npz", **arrays)
+    for name, doc in documents.items():
+        (tmp / f"{name}.json").write_text(json.dumps(doc))
+    if final.exists():  # a complete shard from a concurrent run: keep it, it has the same content
+        shutil.rmtree(tmp)
+        return final
+    os.replace(tmp, final)
+    return final
+
+
+def remove_stale(out_dir: Path, index: int) -> list[Path]:
+    """Delete temporaries of shard ``index`` left by killed runs (only one process renders a given shard,
+    so other shards' temporaries, possibly in progress, are left alone); returns what was removed."""
+    root = Path(out_dir) / "shards"
+    stale = sorted(root.glob(f".shard_{index:05d}.tmp-*")) if root.is_dir() else []
+    for path in stale:
+        shutil.rmtree(path, ignore_errors=True)
+    return stale
+
+
+def update_manifest(out_dir: Path, config: dict, num_shards: int) -> dict:
+    """Rescan the complete shards and rewrite ``manifest.json`` atomically (under a lock for parallel shards).
+
+    Raises ``ValueError`` naming the manifest when it was written for a different config."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    digest = config_hash(config)
+    with open(out_dir / ".manifest.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        path = out_dir / "manifest.json"
+        if path.is_file():
+            old = json.loads(path.read_text()).get("config_hash")
+            if old != digest:
+                raise ValueError(f"{path}: config_hash {old!r} differs from this run's {digest!r}; "
+                                 "use another out_dir or delete the old dataset")
+        shards = []
+        for i in range(num_shards):
+            if is_complete(out_dir, i):
+                summary = json.loads((shard_dir(out_dir, i) / SUMMARY).read_text())
+                shards.append({"index": i, "path": str(shard_dir(out_dir, i).relative_to(out_dir)), **summary})
+        manifest = {
+            "config_hash": digest,
+            "config": config,
+            "num_shards": num_shards,
+            "complete": len(shards) == num_shards,
+            "frames": sum(s["frames"] for s in shards),
+            "objects": sorted({o for s in shards for o in s["objects"]}),
+            "shards": shards,
+        }
+        tmp = path.with_name(f".manifest.json.tmp-{os.getpid()}")
+        tmp.write_text(json.dumps(manifest, indent=1))
+        os.replace(tmp, path)
+    return manifest

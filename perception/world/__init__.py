@@ -1,0 +1,1 @@
+"""The SAPIEN world: articulation building, scene (floor, table, free-base object), cameras, ManiSkill env."""

@@ -1,0 +1,94 @@
+"""Build a SAPIEN articulation from an ``ObjectDescription`` (the same description that drives the
+analytic forward kinematics, so the two cannot disagree about frames).
+
+Mirrors SAPIEN 3's own URDF loader (``sapien/wrapper/urdf_loader.py``): joint frames put the joint axis
+on their x axis; revolute joints with limits become ``revolute_unwrapped``. The builder calls used here
+exist on both ``sapien.Scene.create_articulation_builder()`` and ManiSkill's scene builder.
+"""
+from __future__ import annotations
+
+import inspect
+
+import numpy as np
+import sapien
+
+from perception.assets.description import Geometry, Joint, ObjectDescription
+
+# SAPIEN's capsule/cylinder axis is x; URDF's cylinder axis is z.
+_Z_TO_X = sapien.Pose(q=[0.7071068, 0, 0.7071068, 0])
+_SAPIEN_JOINT_TYPES = {"revolute": "revolute_unwrapped", "continuous": "revolute", "prismatic": "prismatic",
+                       "fixed": "fixed"}
+
+
+def axis_frame(axis: np.ndarray) -> np.ndarray:
+    """(4, 4) rotation whose x column is the unit ``axis`` (3,), built as SAPIEN's URDF loader does."""
+    ref = np.array([0.0, 0.0, 1.0]) if abs(axis @ [1.0, 0.0, 0.0]) > 0.9 else np.array([1.0, 0.0, 0.0])
+    y = np.cross(axis, ref)
+    y /= np.linalg.norm(y)
+    out = np.eye(4)
+    out[:3, 0], out[:3, 1], out[:3, 2] = axis, y, np.cross(axis, y)
+    return out
+
+
+def _add_visual(builder, geom: Geometry, pose: sapien.Pose, name: str) -> None:
+    if geom.kind == "mesh":
+        builder.add_visual_from_file(str(geom.mesh), pose, list(geom.scale), name=name)
+    elif geom.kind == "box":
+        builder.add_box_visual(pose, np.array(geom.size) / 2, name=name)
+    elif geom.kind == "cylinder":
+        builder.add_cylinder_visual(pose * _Z_TO_X, geom.size[0], geom.size[1] / 2, name=name)
+    else:
+        builder.add_sphere_visual(pose, geom.size[0], name=name)
+
+
+def _add_collision(builder, geom: Geometry, pose: sapien.Pose, material, density: float) -> None:
+    if geom.kind == "mesh":
+        # One convex hull per file, as SAPIEN's URDF loader does (PartNet parts are one part per file).
+        builder.add_convex_collision_from_file(str(geom.mesh), pose, list(geom.scale), material=material, density=density)
+    elif geom.kind == "box":
+        builder.add_box_collision(pose, np.array(geom.size) / 2, material=material, density=density)
+    elif geom.kind == "cylinder":
+        builder.add_cylinder_collision(pose * _Z_TO_X, geom.size[0], geom.size[1] / 2, material=material, density=density)
+    else:
+        builder.add_sphere_collision(pose, geom.size[0], material=material, density=density)
+
+
+def _set_joint(link_builder, joint: Joint, friction: float) -> None:
+    axis2joint = axis_frame(joint.axis)
+    limits = [] if joint.type == "fixed" else [[joint.lower, joint.upper]]
+    link_builder.set_joint_properties(_SAPIEN_JOINT_TYPES[joint.type], limits, sapien.Pose(joint.origin @ axis2joint),
+                                      sapien.Pose(axis2joint), friction, 0.0)
+
+
+def build_articulation(scene, desc: ObjectDescription, density: float, material, joint_friction: float = 0.05,
+                       name: str | None = None, fix_root: bool = False, visuals: bool = True,
+                       initial_pose: sapien.Pose | None = None):
+    """Build ``desc`` into ``scene`` (a ``sapien.Scene`` or a ManiSkill scene) and return the articulation.
+
+    density: kg/m^3 of the convex collision volumes (the real files have no inertials).
+    material: the physx material (friction) of every collision shape.
+    """
+    builder = scene.create_articulation_builder()
+    if initial_pose is not None:
+        builder.initial_pose = initial_pose
+    link_builders = {}
+    for link in desc.links:  # topological order: parents first
+        joint = desc.parent_joint(link.name)
+        lb = builder.create_link_builder(link_builders[joint.parent] if joint else None)
+        link_builders[link.name] = lb
+        lb.set_name(link.name)
+        lb.set_joint_name(joint.name if joint else "")
+        if visuals:
+            for v in link.visuals:
+                _add_visual(lb, v.geometry, sapien.Pose(v.origin), v.name)
+        for c in link.collisions:
+            _add_collision(lb, c.geometry, sapien.Pose(c.origin), material, density)
+        if joint is None:
+            lb.set_joint_properties("fixed" if fix_root else "undefined", [], sapien.Pose(), sapien.Pose())
+        else:
+            _set_joint(lb, joint, joint_friction)
+    if "name" in inspect.signature(builder.build).parameters:  # ManiSkill's builder names at build time
+        return builder.build(name=name or desc.name, fix_root_link=fix_root)
+    art = builder.build(fix_root_link=fix_root)
+    art.name = name or desc.name
+    return art

@@ -1,0 +1,155 @@
+"""Render stage: a sharded, resumable dataset of RGB, depth, link masks and joint annotations (+ COCO JSON).
+
+    python -m pipeline.render                                   # generated objects (object=mixed)
+    python -m pipeline.render -m shard=0,1 num_shards=2         # shards in parallel (joblib launcher)
+    python -m pipeline.render object=partnet_mobility object.path=<folder> views=8 out_dir=<dir>
+"""
+# No ``from __future__ import annotations`` here: the schemas are pickled into joblib workers, where
+# string annotations could not be resolved.
+import dataclasses
+import logging
+import os
+import time
+import typing
+from pathlib import Path
+from typing import Any, Optional
+
+import hydra
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, OmegaConf
+from tqdm import tqdm
+
+import pipeline  # noqa: F401  (registers ${repo_root:})
+from perception.assets.layout import GeneratorConfig
+from perception.dataset.render_job import RenderJob, render_shard
+from perception.dataset.shards import is_complete, remove_stale, update_manifest
+from perception.world.camera import CameraConfig
+from perception.world.scene import SceneConfig
+
+log = logging.getLogger(__name__)
+
+
+def schema_of(cls: type, name: str) -> type:
+    """A mutable Hydra schema with the fields and defaults of a library dataclass (defaults stay there)."""
+    fields, hints = [], typing.get_type_hints(cls)  # real types: string annotations break in joblib workers
+    for f in dataclasses.fields(cls):
+        d = f.default
+        default = (dataclasses.field(default_factory=lambda d=d: list(d)) if isinstance(d, tuple)
+                   else dataclasses.field(default=d))
+        fields.append((f.name, hints[f.name], default))
+    # Named and placed as module attributes so that pickling (joblib workers) finds them by reference.
+    schema = dataclasses.make_dataclass(name, fields)
+    schema.__module__ = __name__
+    return schema
+
+
+GeneratorSchema = schema_of(GeneratorConfig, "GeneratorSchema")
+CameraSchema = schema_of(CameraConfig, "CameraSchema")
+SceneSchema = schema_of(SceneConfig, "SceneSchema")
+
+
+_JOB = RenderJob()  # the job defaults live in the library dataclass only
+
+
+@dataclasses.dataclass
+class ObjectSchema:
+    name: str = MISSING
+    source: str = "generated"  # generated | partnet_mobility
+    seed: int = _JOB.object_seed
+    path: Optional[str] = None
+    density: float = SceneConfig.density
+    generator: GeneratorSchema = dataclasses.field(default_factory=GeneratorSchema)
+
+
+@dataclasses.dataclass
+class RenderSchema:
+    paths: Any = MISSING
+    object: ObjectSchema = MISSING
+    camera: CameraSchema = MISSING
+    scene: SceneSchema = dataclasses.field(default_factory=SceneSchema)
+    seed: int = _JOB.seed
+    num_objects: int = _JOB.num_objects
+    configs: int = _JOB.configs
+    views: int = _JOB.views
+    open_probability: float = _JOB.open_probability
+    num_shards: int = _JOB.num_shards
+    shard: Optional[int] = None
+    out_dir: str = MISSING
+
+
+def register_schemas() -> None:
+    """Register the render schema (typos in overrides fail) and the ``${basename:}`` resolver."""
+    ConfigStore.instance().store(name="render_schema", node=RenderSchema)
+    if not OmegaConf.has_resolver("basename"):
+        OmegaConf.register_new_resolver("basename", lambda p: Path(str(p)).name if p else "none")
+
+
+register_schemas()
+
+
+def _tuples(cls: type, values: dict) -> Any:
+    return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
+
+
+def job_from_cfg(cfg) -> RenderJob:
+    """Plain ``RenderJob`` from the composed config."""
+    c = OmegaConf.to_container(cfg, resolve=True)
+    obj = c["object"]
+    real = obj["source"] == "partnet_mobility"
+    if obj["source"] not in ("generated", "partnet_mobility"):
+        raise ValueError(f"object.source={obj['source']!r}: expected 'generated' or 'partnet_mobility'")
+    if real and not obj["path"]:
+        raise ValueError("object=partnet_mobility needs object.path=<a PartNet-Mobility folder>")
+    scene = c["scene"] | {"density": obj["density"]}
+    return RenderJob(
+        num_objects=1 if real else c["num_objects"], configs=c["configs"], views=c["views"],
+        open_probability=c["open_probability"], num_shards=1 if real else c["num_shards"], seed=c["seed"],
+        object_seed=obj["seed"], generator=None if real else _tuples(GeneratorConfig, obj["generator"]),
+        folder=str(Path(obj["path"]).resolve()) if real else None,
+        scene=_tuples(SceneConfig, scene), camera=_tuples(CameraConfig, c["camera"]),
+    )
+
+
+def run(cfg) -> dict:
+    """Render the shards of this run that are not complete yet, then rewrite ``manifest.json``."""
+    job = job_from_cfg(cfg)
+    out_dir = Path(cfg.out_dir)
+    shards = list(range(job.num_shards)) if cfg.shard is None else [int(cfg.shard)]
+    if any(not 0 <= s < job.num_shards for s in shards):
+        raise ValueError(f"shard={cfg.shard} is outside 0..{job.num_shards - 1} (num_shards={job.num_shards})")
+    update_manifest(out_dir, job.as_dict(), job.num_shards)  # fails early on a config mismatch
+    config_file = out_dir / "render_config.yaml"
+    tmp = config_file.with_name(f".render_config.yaml.tmp-{os.getpid()}")
+    tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    os.replace(tmp, config_file)
+    todo = [s for s in shards if not is_complete(out_dir, s)]
+    skipped = [s for s in shards if s not in todo]
+    frames = sum(len(job.shard_objects(s)) for s in todo) * job.configs * job.views
+    start = time.perf_counter()
+    with tqdm(total=frames, desc=f"render {out_dir.name}", unit="frame") as bar:
+        for s in todo:
+            remove_stale(out_dir, s)
+            render_shard(job, s, out_dir, on_frame=bar.update)
+    seconds = time.perf_counter() - start
+    manifest = update_manifest(out_dir, job.as_dict(), job.num_shards)
+    fps = frames / seconds if frames else 0.0
+    print(f"rendered {frames} frames in {seconds:.2f} s: {fps:.1f} frames/s "
+          f"(shards rendered {todo}, skipped {skipped}); manifest {out_dir / 'manifest.json'}")
+    return {"out_dir": str(out_dir), "rendered": todo, "skipped": skipped, "frames": frames, "seconds": seconds,
+            "fps": fps, "manifest": manifest}
+
+
+CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")  # absolute: main() also runs as pipeline.render
+
+
+@hydra.main(config_path=CONF_DIR, config_name="render", version_base="1.3")
+def main(cfg) -> None:
+    run(cfg)
+
+
+if __name__ == "__main__":
+    # Run the imported ``pipeline.render`` rather than this ``__main__`` copy, so that the schemas the
+    # joblib launcher pickles belong to a module the workers can import.
+    from pipeline.render import main as imported_main
+
+    imported_main()

@@ -1,0 +1,103 @@
+"""The render stage: shards, manifest, COCO JSON, resume after a kill, a real folder through the same stage."""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hydra import compose, initialize_config_dir
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from conftest_world import REPO, real_asset, require_renderer  # noqa: E402
+
+pytestmark = [pytest.mark.render, pytest.mark.slow]
+
+
+def _cfg(overrides: list[str]):
+    from pipeline.render import register_schemas
+
+    register_schemas()
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+        return compose(config_name="render", overrides=overrides)
+
+
+SMALL = ["num_objects=3", "num_shards=3", "configs=1", "views=2", "object=mixed"]
+
+
+def test_killed_job_resumes_to_the_same_manifest(tmp_path):
+    require_renderer()
+    from pipeline.render import run
+
+    first = run(_cfg(SMALL + [f"out_dir={tmp_path / 'a'}"]))
+    manifest = json.loads((tmp_path / "a" / "manifest.json").read_text())
+    assert manifest["complete"] and manifest["frames"] == 6 and len(manifest["shards"]) == 3
+    assert first["frames"] == 6
+
+    # Simulate a kill: shard 1 never committed (a stale temporary instead), manifest written before it.
+    out = tmp_path / "b"
+    run(_cfg(SMALL + [f"out_dir={out}", "shard=0"]))
+    run(_cfg(SMALL + [f"out_dir={out}", "shard=2"]))
+    stale = out / "shards" / ".shard_00001.tmp-99999"
+    stale.mkdir()
+    (stale / "frames.npz").write_bytes(b"half a file")
+    assert not json.loads((out / "manifest.json").read_text())["complete"]
+    again = run(_cfg(SMALL + [f"out_dir={out}"]))
+    assert again["rendered"] == [1] and again["skipped"] == [0, 2] and not stale.exists()
+    assert json.loads((out / "manifest.json").read_text()) == manifest
+    for i in range(3):
+        a = np.load(tmp_path / "a" / "shards" / f"shard_{i:05d}" / "frames.npz")
+        b = np.load(out / "shards" / f"shard_{i:05d}" / "frames.npz")
+        assert all(np.array_equal(a[k], b[k]) for k in a.files)
+    with pytest.raises(ValueError, match="config_hash"):
+        run(_cfg(SMALL + [f"out_dir={out}", "views=3"]))
+
+
+def test_shard_content_and_coco(tmp_path):
+    require_renderer()
+    from pycocotools import mask as mask_utils
+
+    from pipeline.render import run
+
+    run(_cfg(["num_objects=1", "num_shards=1", "configs=2", "views=2", "object=drawers", "open_probability=1.0",
+              f"out_dir={tmp_path}"]))
+    shard = tmp_path / "shards" / "shard_00000"
+    data = np.load(shard / "frames.npz")
+    assert data["rgb"].shape == (4, 128, 128, 3) and data["rgb"].dtype == np.uint8
+    assert data["depth"].dtype == np.float32 and data["mask"].dtype == np.int16
+    frames = json.loads((shard / "annotations.json").read_text())["frames"]
+    coco = json.loads((shard / "coco.json").read_text())
+    assert len(coco["images"]) == 4 and {c["name"] for c in coco["categories"]} == {"drawer", "door", "lid"}
+    assert any(f["links"] for f in frames), "some opened drawer is visible"
+    for frame, mask in zip(frames, data["mask"]):
+        for ann in frame["links"]:
+            assert ann["joint_type"] == "prismatic" and ann["category"] == "drawer"
+            assert ann["lower"] <= ann["value"] <= ann["upper"]
+            assert np.isclose(np.linalg.norm(ann["axis_camera"]), 1.0)
+            assert (mask == ann["link_index"]).sum() == ann["pixels"]
+    for ann in coco["annotations"]:
+        image = next(i for i, f in enumerate(frames) if f["image_id"] == ann["image_id"])
+        rle = ann["segmentation"] | {"counts": ann["segmentation"]["counts"].encode()}
+        decoded = mask_utils.decode(rle).astype(bool)
+        link = ann["motion"]["part"]
+        li = frames[image]["link_names"].index(link)
+        assert np.array_equal(decoded, data["mask"][image] == li)
+        assert ann["motion"]["type"] == "translation"
+
+
+def test_real_folder_through_the_same_stage(tmp_path):
+    require_renderer()
+    from pipeline.render import run
+
+    folder = real_asset("24644")
+    result = run(_cfg(["object=partnet_mobility", f"object.path={folder}", "views=2", "configs=1",
+                       f"out_dir={tmp_path}"]))
+    assert result["frames"] == 2
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    assert manifest["objects"] == ["partnet_74b8222078ba776c661673811de66400"] and manifest["complete"]
+
+
+def test_override_typo_fails_clearly():
+    with pytest.raises(Exception, match="viewz"):
+        _cfg(["viewz=3"])
