@@ -72,24 +72,51 @@ def _require_likelihood(domain: POMDP) -> None:
         raise TypeError(f"{domain.info.name} has no obs_log_likelihood; belief-dependent rewards need it")
 
 
-def advance_root_particles(domain: POMDP, b: RootParticles, action: Action, obs, rng) -> RootParticles:
+def tempered_log_weights(log_prior: np.ndarray, log_lik: np.ndarray, min_ess: float) -> np.ndarray:
+    """log_prior + tau * log_lik with the largest tau in [0, 1] whose weights keep ESS >= ``min_ess``.
+
+    With M particles a sharp observation (sigma 0.05 against a spread of 1.5) leaves one particle standing,
+    whatever it says: a task-irrelevant observation then looks as informative as a relevant one. Tempering
+    (as in annealed / regularized particle filters) keeps ``min_ess`` particles; ``min_ess <= 1`` is exact.
+    """
+    full = log_prior + log_lik
+    if min_ess <= 1.0 or _ess(full) >= min_ess or not np.all(np.isfinite(log_lik)):
+        return full
+    lo, hi = 0.0, 1.0
+    for _ in range(20):
+        mid = 0.5 * (lo + hi)
+        if _ess(log_prior + mid * log_lik) >= min_ess:
+            lo = mid
+        else:
+            hi = mid
+    return log_prior + lo * log_lik
+
+
+def _ess(log_weights: np.ndarray) -> float:
+    w = normalized(log_weights)
+    return float(1.0 / np.dot(w, w))
+
+
+def advance_root_particles(domain: POMDP, b: RootParticles, action: Action, obs, rng,
+                           min_ess: float = 0.0) -> RootParticles:
     """Carry each root particle through ``action`` and weight it by Z(obs | s', action).
 
     The latent parameters are assumed static (STRUG's first assumption), so carrying each particle
-    forward with one sampled transition keeps its identity.
+    forward with one sampled transition keeps its identity. ``min_ess`` > 1 tempers the likelihood
+    (``tempered_log_weights``).
     """
     _require_likelihood(domain)
     step, loglik, terminal = domain.step, domain.obs_log_likelihood, domain.is_terminal
     states = []
-    log_w = b.log_weights.copy()
+    log_lik = np.zeros(len(b.states))
     for j, s in enumerate(b.states):
         if terminal(s):
             states.append(s)
             continue
         sp = step(s, action, rng).next_state
         states.append(sp)
-        log_w[j] += loglik(obs, sp, action)
-    return RootParticles(tuple(states), log_w)
+        log_lik[j] = loglik(obs, sp, action)
+    return RootParticles(tuple(states), tempered_log_weights(b.log_weights, log_lik, min_ess))
 
 
 @dataclass
@@ -103,6 +130,8 @@ class UncertaintyReduction:
     domain: POMDP
     beta: float
     observation_samples: int = 8
+    min_ess_fraction: float = 0.0
+    """Temper observation likelihoods to keep this fraction of the root particles effective (0: exact)."""
 
     def uncertainty(self, b: RootParticles) -> float:  # pragma: no cover - abstract
         raise TypeError(f"{type(self).__name__} must define uncertainty()")
@@ -115,8 +144,11 @@ class UncertaintyReduction:
         return root, self.uncertainty(root)
 
     def next_belief(self, b, action, obs, rng) -> tuple[RootParticles, float]:
-        nxt = advance_root_particles(self.domain, b[0], action, obs, rng)
+        nxt = advance_root_particles(self.domain, b[0], action, obs, rng, self._min_ess(b[0]))
         return nxt, self.uncertainty(nxt)
+
+    def _min_ess(self, particles: RootParticles) -> float:
+        return self.min_ess_fraction * len(particles.states)
 
     def __call__(self, state, action, b, b_next) -> float:
         return self.beta * (b[1] - b_next[1])
@@ -141,6 +173,7 @@ class UncertaintyReduction:
             if obs is None:  # the episode ended: nothing learned
                 total += count * u_now
                 continue
-            log_w = particles.log_weights + np.array([loglik(obs, m.next_state, action) for m in moved])
+            log_lik = np.array([loglik(obs, m.next_state, action) for m in moved])
+            log_w = tempered_log_weights(particles.log_weights, log_lik, self._min_ess(particles))
             total += count * self.uncertainty(RootParticles(tuple(m.next_state for m in moved), log_w))
         return self.beta * (u_now - total / self.observation_samples)

@@ -8,7 +8,8 @@ Phase 2: POMCPOW with the task reward on the belief's mode (``histogram_mode``) 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import ClassVar
 
 from planning.core.belief import ParticleBelief
 from planning.core.belief_reward import sample_root_particles
@@ -20,6 +21,8 @@ from planning.solvers.pomcpow import POMCPOW, POMCPOWConfig
 @dataclass(frozen=True)
 class ActiveLearningConfig(POMCPOWConfig):
     """Hyperparameters of ``solver=active_learning``; search fields (both phases) as POMCPOW's."""
+
+    solver_name: ClassVar[str] = "active_learning"
 
     hpw: bool = True
     """Hierarchical Progressive Widening in both phases."""
@@ -102,4 +105,4 @@ class ActiveLearning:
 
 
 def _search_fields(config: POMCPOWConfig) -> dict:
-    return {name: getattr(config, name) for name in POMCPOWConfig.__dataclass_fields__}
+    return {f.name: getattr(config, f.name) for f in fields(POMCPOWConfig)}

@@ -50,19 +50,31 @@ def default_ucb_c(domain: POMDP, ucb_c: float | None) -> float:
     return float(hi - lo)
 
 
-def domain_rollout(domain: POMDP, state, depth: int, rng) -> float:
-    """Discounted return over ``depth`` steps of the domain's ``rollout_action`` heuristic if it has one,
-    else of uniformly random actions from its schema."""
-    gamma = domain.info.discount
-    step = domain.step
-    policy = getattr(domain, "rollout_action", None)
-    sample = domain.action_schema.sample
+def heuristic_rollout(domain: POMDP, state, depth: int, rng) -> float:
+    """Discounted return of the domain's ``heuristic_plan`` from ``state`` (the plan it would follow if
+    ``state`` were known), executed open loop for at most ``depth`` steps.
+
+    It estimates the value of knowing the state: optimistic under uncertainty, which is what the
+    belief-dependent bonuses of STRUG and the entropy baselines correct for.
+    """
+    gamma, step = domain.info.discount, domain.step
     total, discount = 0.0, 1.0
-    for _ in range(depth):
-        action = policy(state, rng) if policy is not None else sample(rng)
+    for action in domain.heuristic_plan(state, depth):
         state, _, reward, done = step(state, action, rng)
         total += discount * reward
         if done:
             break
         discount *= gamma
     return total
+
+
+def check_rollout(name: str, rollout: str) -> None:
+    """Fail on an unknown rollout policy name."""
+    if rollout not in ("random", "heuristic"):
+        raise ValueError(f"{name}.rollout must be 'random' or 'heuristic', got {rollout!r}")
+
+
+def require_heuristic(domain: POMDP, rollout: str) -> None:
+    """Fail at construction if ``rollout='heuristic'`` and the domain has no ``heuristic_plan``."""
+    if rollout == "heuristic" and not callable(getattr(domain, "heuristic_plan", None)):
+        raise ValueError(f"rollout='heuristic' but domain {domain.info.name} has no heuristic_plan")

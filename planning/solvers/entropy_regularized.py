@@ -4,6 +4,7 @@ belief-entropy reduction instead of task-relevant-uncertainty reduction (eq. 3 i
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 from planning.core.belief import ParticleBelief
 from planning.core.pomdp import POMDP, has_obs_likelihood
@@ -14,6 +15,8 @@ from planning.solvers.pomcpow import POMCPOW, POMCPOWConfig
 @dataclass(frozen=True)
 class EntropyRegularizedConfig(POMCPOWConfig):
     """Hyperparameters of ``solver=entropy_regularized``; search fields as POMCPOW's."""
+
+    solver_name: ClassVar[str] = "entropy_regularized"
 
     hpw: bool = True
     """Hierarchical Progressive Widening, as STRUG."""

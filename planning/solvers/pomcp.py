@@ -15,7 +15,14 @@ from planning.core.observations import discretize_observation
 from planning.core.pomdp import POMDP
 from planning.core.random_source import FastRandom
 from planning.core.spaces import finite_actions
-from planning.solvers.common import SearchBudget, default_ucb_c, domain_rollout, validate_common
+from planning.solvers.common import (
+    SearchBudget,
+    check_rollout,
+    default_ucb_c,
+    heuristic_rollout,
+    require_heuristic,
+    validate_common,
+)
 
 
 @dataclass(frozen=True)
@@ -31,7 +38,7 @@ class POMCPConfig:
     max_depth: int = 50
     """Deepest tree-plus-rollout depth of a simulation."""
     rollout: str = "random"
-    """'random' (uniform actions) or 'domain' (the domain's rollout_action heuristic)."""
+    """'random' (uniform actions) or 'heuristic' (the domain's heuristic_plan from the rollout state)."""
     reuse_tree: bool = False
     """Keep the subtree under the executed action and received observation for the next decision."""
     action_values: int = 5
@@ -42,8 +49,7 @@ class POMCPConfig:
     def __post_init__(self) -> None:
         SearchBudget(self.num_sims, self.max_seconds)
         validate_common("pomcp", self.max_depth, self.ucb_c)
-        if self.rollout not in ("random", "domain"):
-            raise ValueError(f"pomcp.rollout must be 'random' or 'domain', got {self.rollout!r}")
+        check_rollout("pomcp", self.rollout)
         if self.action_values < 1:
             raise ValueError(f"pomcp.action_values must be >= 1, got {self.action_values}")
         if not self.obs_bin > 0:
@@ -77,8 +83,7 @@ class POMCP:
         self.actions = list(finite_actions(domain.action_schema, config.action_values))
         self.c = default_ucb_c(domain, config.ucb_c)
         self.continuous_obs = domain.info.continuous_observations
-        if config.rollout == "domain" and not hasattr(domain, "rollout_action"):
-            raise ValueError(f"pomcp.rollout='domain' but {domain.info.name} has no rollout_action")
+        require_heuristic(domain, config.rollout)
         self._reused: _VNode | None = None
 
     def notify(self, action, obs) -> None:
@@ -164,8 +169,8 @@ class POMCP:
         return best
 
     def _rollout(self, state, depth: int, rng) -> float:
-        if self.config.rollout == "domain":
-            return domain_rollout(self.domain, state, depth, rng)
+        if self.config.rollout == "heuristic":
+            return heuristic_rollout(self.domain, state, depth, rng)
         return _uniform_rollout(self.domain, self.actions, state, depth, rng)
 
 

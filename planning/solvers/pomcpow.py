@@ -13,19 +13,28 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 from planning.core.belief import ParticleBelief
 from planning.core.belief_reward import BeliefDependentReward
 from planning.core.pomdp import POMDP
 from planning.core.random_source import FastRandom
-from planning.solvers.common import SearchBudget, default_ucb_c, domain_rollout, validate_common
+from planning.solvers.common import (
+    SearchBudget,
+    check_rollout,
+    default_ucb_c,
+    heuristic_rollout,
+    require_heuristic,
+    validate_common,
+)
 from planning.solvers.tree import ActionNode, BeliefNode, ObsNode, select_action, tree_stats
 
 
 @dataclass(frozen=True)
 class POMCPOWConfig:
     """POMCPOW hyperparameters (also the Hydra schema of ``solver=pomcpow``)."""
+
+    solver_name: ClassVar[str] = "pomcpow"
 
     num_sims: int | None = 1000
     """Simulations per decision (None: only max_seconds limits)."""
@@ -36,7 +45,7 @@ class POMCPOWConfig:
     max_depth: int = 50
     """Deepest tree-plus-rollout depth of a simulation."""
     rollout: str = "random"
-    """'random' (uniform schema actions) or 'domain' (the domain's rollout_action heuristic, if any)."""
+    """'random' (uniform schema actions) or 'heuristic' (the domain's heuristic_plan from the rollout state)."""
     k_action: float = 4.0
     """Action widening: a node holds at most k_action * N^alpha_action actions."""
     alpha_action: float = 0.25
@@ -49,27 +58,22 @@ class POMCPOWConfig:
     """Widen actions; None: only when the schema has continuous parameters (else all actions are tried)."""
     hpw: bool = False
     """Hierarchical Progressive Widening: discrete choices by UCB, then widening of continuous parameters."""
-    decide_by: str = "augmented"
-    """Root decision by the 'augmented' value (domain + belief-dependent reward, as Algorithm 2 returns)
-    or by the 'task' value (domain reward alone; the bonus then only steers the search)."""
     observation_samples: int = 8
     """Observations drawn to estimate a belief-dependent reward's expectation E_o[.] (when one is used)."""
 
     def __post_init__(self) -> None:
         SearchBudget(self.num_sims, self.max_seconds)
-        validate_common(type(self).__name__, self.max_depth, self.ucb_c)
-        if self.decide_by not in ("augmented", "task"):
-            raise ValueError(f"decide_by must be 'augmented' or 'task', got {self.decide_by!r}")
+        name = self.solver_name
+        validate_common(name, self.max_depth, self.ucb_c)
         if self.observation_samples < 1:
-            raise ValueError(f"observation_samples must be >= 1, got {self.observation_samples}")
-        if self.rollout not in ("random", "domain"):
-            raise ValueError(f"rollout must be 'random' or 'domain', got {self.rollout!r}")
-        for name in ("k_action", "k_obs"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
-        for name in ("alpha_action", "alpha_obs"):
-            if not 0 <= getattr(self, name) <= 1:
-                raise ValueError(f"{name} must be in [0, 1], got {getattr(self, name)}")
+            raise ValueError(f"{name}.observation_samples must be >= 1, got {self.observation_samples}")
+        check_rollout(name, self.rollout)
+        for field in ("k_action", "k_obs"):
+            if not getattr(self, field) > 0:
+                raise ValueError(f"{name}.{field} must be > 0, got {getattr(self, field)}")
+        for field in ("alpha_action", "alpha_obs"):
+            if not 0 <= getattr(self, field) <= 1:
+                raise ValueError(f"{name}.{field} must be in [0, 1], got {getattr(self, field)}")
 
 
 class POMCPOW:
@@ -84,6 +88,7 @@ class POMCPOW:
         self.domain = domain
         self.config = config
         self.c = default_ucb_c(domain, config.ucb_c)
+        require_heuristic(domain, config.rollout)
         self.belief_reward = belief_reward
         self._belief_reward = belief_reward
         self.schema = domain.action_schema
@@ -113,10 +118,7 @@ class POMCPOW:
             state = belief.particles[frng.choice_index(cumulative)]
             deepest = max(deepest, self._simulate(state, root, frng))
             sims += 1
-        if self.config.decide_by == "task":
-            best = max((a for a in root.actions if a.n > 0), key=lambda a: a.q_task)
-        else:
-            best = max((a for a in root.actions if a.n > 0), key=lambda a: a.q)
+        best = max((a for a in root.actions if a.n > 0), key=lambda a: a.q)
         info = {"simulations": sims, "seconds": time.perf_counter() - t0, "depth_reached": deepest}
         info.update(tree_stats(root))
         info["chosen_bonus"] = best.bonus or 0.0
@@ -143,14 +145,11 @@ class POMCPOW:
                 value = self._rollout(state, cfg.max_depth - depth, rng)
                 break
             node = onode
-        task_value = value
         for bnode, anode, reward in reversed(path):
-            value = reward + anode.bonus + gamma * value  # the augmented return the tree policy follows
-            task_value = reward + gamma * task_value  # the domain's return alone
+            value = reward + anode.bonus + gamma * value  # domain reward plus the belief-dependent reward
             bnode.n += 1
             anode.n += 1
             anode.q += (value - anode.q) / anode.n
-            anode.q_task += (task_value - anode.q_task) / anode.n
             if anode.prefix_stats is not None:
                 for stat in anode.prefix_stats:
                     stat[0] += 1
@@ -190,8 +189,8 @@ class POMCPOW:
     def _rollout(self, state, depth: int, rng) -> float:
         if depth <= 0:
             return 0.0
-        if self.config.rollout == "domain":
-            return domain_rollout(self.domain, state, depth, rng)
+        if self.config.rollout == "heuristic":
+            return heuristic_rollout(self.domain, state, depth, rng)
         return _schema_rollout(self.domain, state, depth, rng)
 
 

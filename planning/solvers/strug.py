@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -32,6 +33,8 @@ from planning.solvers.tru import TRUBonus, compatibility_matrix, task_relevant_u
 @dataclass(frozen=True)
 class STRUGConfig(POMCPOWConfig):
     """STRUG hyperparameters (also the Hydra schema of ``solver=strug``); search fields as POMCPOW's."""
+
+    solver_name: ClassVar[str] = "strug"
 
     hpw: bool = True
     """Hierarchical Progressive Widening (Algorithm 3)."""
@@ -49,6 +52,10 @@ class STRUGConfig(POMCPOWConfig):
     """Simulations of the generic determinized planner per particle."""
     tru_mean_over_plans: bool = False
     """Divide eq. 6's sum over the M plans by M, making TRU (and beta's meaning) independent of M."""
+    tru_unbiased: bool = False
+    """Correct TRU for the number of effective root particles (see task_relevant_uncertainty)."""
+    min_ess_fraction: float = 0.0
+    """Temper observation likelihoods so this fraction of the M root particles stays effective (0: exact)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -58,6 +65,8 @@ class STRUGConfig(POMCPOWConfig):
             raise ValueError(f"strug.num_plan_particles must be >= 1, got {self.num_plan_particles}")
         if self.rollouts < 1:
             raise ValueError(f"strug.rollouts must be >= 1, got {self.rollouts}")
+        if not 0.0 <= self.min_ess_fraction <= 1.0:
+            raise ValueError(f"strug.min_ess_fraction must be in [0, 1], got {self.min_ess_fraction}")
         if self.plan_horizon is not None and self.plan_horizon < 1:
             raise ValueError(f"strug.plan_horizon must be >= 1, got {self.plan_horizon}")
 
@@ -88,7 +97,9 @@ class STRUG:
         S = compatibility_matrix(self.domain, plans, root.states, cfg.rollouts, rng)
         bonus_weight = cfg.beta / len(plans) if cfg.tru_mean_over_plans else cfg.beta
         t2 = time.perf_counter()
-        action, info = self.search.search(belief, rng, TRUBonus(self.domain, bonus_weight, cfg.observation_samples, S=S, root=root))
+        action, info = self.search.search(belief, rng, TRUBonus(
+            self.domain, bonus_weight, cfg.observation_samples, cfg.min_ess_fraction, S=S, root=root, unbiased=cfg.tru_unbiased
+        ))
         t3 = time.perf_counter()
         info.update(
             S=S,

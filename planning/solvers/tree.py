@@ -22,13 +22,12 @@ class BeliefNode:
 class ActionNode:
     """A history-action pair ha: Q estimate, visit count and observation children."""
 
-    __slots__ = ("action", "n", "q", "obs_children", "obs_list", "prefix_stats", "bonus", "q_task")
+    __slots__ = ("action", "n", "q", "obs_children", "obs_list", "prefix_stats", "bonus")
 
     def __init__(self, action: tuple, prefix_stats: list | None = None) -> None:
         self.action = action
         self.n = 0
         self.q = 0.0
-        self.q_task = 0.0  # value of the domain reward alone (differs from q under a belief reward)
         self.obs_children: dict = {}
         self.obs_list: list[ObsNode] = []
         self.prefix_stats = prefix_stats  # HPW: the [n, q] cells of this action's discrete prefixes

@@ -43,15 +43,21 @@ def compatibility_matrix(domain: POMDP, plans: list[list[tuple]], states, rollou
     return S
 
 
-def task_relevant_uncertainty(S: np.ndarray, weights: np.ndarray) -> float:
+def task_relevant_uncertainty(S: np.ndarray, weights: np.ndarray, unbiased: bool = False) -> float:
     """Eq. 6: TRU = sum_j b_j sum_i (S[i, j] - sum_j' b_j' S[i, j'])^2 with b = normalized ``weights``.
 
-    ``S``: (P, M) plan values; ``weights``: (M,) over the M root particles.
+    ``S``: (P, M) plan values; ``weights``: (M,) over the M root particles. ``unbiased`` divides by
+    1 - sum_j b_j^2 (the weighted sample-variance correction): without it, a belief that merely keeps fewer
+    effective particles shows a smaller spread -- by 1/n_eff -- though it learned nothing about the task.
     """
     b = np.asarray(weights, dtype=float)
     b = b / b.sum()
     mean = S @ b  # (P,): each plan's expected value under b
-    return float(((S - mean[:, None]) ** 2 @ b).sum())
+    tru = float(((S - mean[:, None]) ** 2 @ b).sum())
+    if unbiased:
+        concentration = float(np.dot(b, b))
+        return tru / (1.0 - concentration) if concentration < 1.0 - 1e-12 else 0.0
+    return tru
 
 
 @dataclass
@@ -65,9 +71,10 @@ class TRUBonus(UncertaintyReduction):
 
     S: np.ndarray = None  # type: ignore[assignment]
     root: RootParticles = None  # type: ignore[assignment]
+    unbiased: bool = False
 
     def root_particles(self, belief, rng) -> RootParticles:
         return self.root
 
     def uncertainty(self, b: RootParticles) -> float:
-        return task_relevant_uncertainty(self.S, b.weights)
+        return task_relevant_uncertainty(self.S, b.weights, self.unbiased)

@@ -1,0 +1,113 @@
+"""POMCPOW's observation weighting, HPW's widening limits, and POMCP/STRUG behaviour on tiger."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from planning.core.belief import ParticleBelief
+from planning.core.pomdp import DomainInfo, StepResult
+from planning.core.spaces import ActionSchema, ContinuousParam, DiscreteChoice
+from planning.domains import make_domain
+from planning.domains.tiger import LEFT, RIGHT
+from planning.solvers.pomcpow import POMCPOW, POMCPOWConfig
+from planning.solvers.registry import make_solver
+from planning.solvers.tree import ActionNode, BeliefNode
+
+
+class TwoObservations:
+    """One state s in {0, 1}; the observation is the state itself (+ tiny noise) and the episode ends at once."""
+
+    info = DomainInfo("two", 0.9, 3, (0.0, 1.0), True)
+    action_schema = ActionSchema((DiscreteChoice("a", ("go",)),))
+
+    def sample_initial_state(self, rng):
+        return 0
+
+    def step(self, s, a, rng):
+        return StepResult(s, float(s) + 1e-3 * rng.standard_normal(), float(s), True)
+
+    def is_terminal(self, s):
+        return False
+
+    def obs_log_likelihood(self, obs, s, a):
+        return -0.5 * ((obs - s) / 1e-3) ** 2
+
+
+def test_a_reused_observation_node_weights_particles_by_its_own_observation():
+    domain = TwoObservations()
+    search = POMCPOW(domain, POMCPOWConfig(num_sims=1, k_obs=0.5, alpha_obs=0.0))
+    node, anode = BeliefNode(), ActionNode(("go",))
+    first = search._transition(node, anode, 0, np.random.default_rng(0))[0]  # creates the node of obs ~0
+    anode.n = 5  # widening is now closed (1 child > 0.5 * 5^0)
+    picked, *_ = search._transition(node, anode, 1, np.random.default_rng(1))  # a particle of state 1
+    assert picked is first
+    weights = np.diff([0.0, *first.cum_w])
+    assert weights[0] > 0.5 and weights[1] < 1e-100  # state 1 does not explain the node's obs ~0
+
+
+class Widening:
+    info = DomainInfo("widening", 0.9, 5, (0.0, 1.0), True)
+    action_schema = ActionSchema(
+        (DiscreteChoice("mode", ("a", "b", "c")),),
+        {("a",): (ContinuousParam("x", 0.0, 1.0),), ("b",): (ContinuousParam("x", 0.0, 1.0),)},
+    )
+
+    def sample_initial_state(self, rng):
+        return 0.0
+
+    def step(self, s, a, rng):
+        reward = a[1] if len(a) > 1 else 0.2
+        return StepResult(s, rng.normal(0.0, 1.0), reward, False)
+
+    def is_terminal(self, s):
+        return False
+
+    def obs_log_likelihood(self, obs, s, a):
+        return -0.5 * obs * obs
+
+
+@pytest.mark.parametrize("k,alpha", [(1.0, 0.5), (2.0, 0.25)])
+def test_hpw_never_holds_more_continuous_children_than_k_n_alpha(k, alpha):
+    search = POMCPOW(Widening(), POMCPOWConfig(num_sims=400, hpw=True, k_action=k, alpha_action=alpha, max_depth=2))
+    root = BeliefNode()
+    from planning.core.random_source import FastRandom
+
+    rng = FastRandom(np.random.default_rng(0))
+    for _ in range(400):
+        search._simulate(0.0, root, rng)
+    for prefix in [("a",), ("b",), ("c",)]:
+        n_prefix, _ = root.hpw[prefix]
+        children = root.hpw[("continuous", prefix)]
+        assert n_prefix > 0, "every discrete choice is tried"
+        if prefix == ("c",):
+            assert len(children) == 1  # no continuous parameters: one action
+        else:
+            # a child is added only while |children| <= k N^alpha, so at most floor(k N^alpha) + 1 exist
+            assert len(children) <= math.floor(k * n_prefix**alpha) + 1
+
+
+def test_strug_plan_info_carries_matrix_tru_bonus_and_timings():
+    tiger = make_domain("tiger")
+    belief = ParticleBelief([LEFT, RIGHT] * 50)
+    action, info = make_solver("strug", tiger, num_sims=200, num_plan_particles=6).plan(belief, np.random.default_rng(0))
+    assert action == ("listen",)
+    assert info["S"].shape == (6, 6)
+    assert info["root_tru"] > 0 and info["chosen_bonus"] > 0
+    for key in ("seconds_per_particle_planning", "seconds_matrix", "seconds_search", "visits", "simulations"):
+        assert key in info
+
+
+def test_strug_opens_the_safe_door_when_certain():
+    tiger = make_domain("tiger")
+    belief = ParticleBelief([LEFT] * 100)
+    action, info = make_solver("strug", tiger, num_sims=300).plan(belief, np.random.default_rng(0))
+    assert action == ("open_right",) and info["root_tru"] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_strug_rejects_a_domain_declaring_moving_latent_parameters():
+    tiger = make_domain("tiger")
+    tiger.static_latent = False
+    with pytest.raises(ValueError, match="static latent"):
+        make_solver("strug", tiger)

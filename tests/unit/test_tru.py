@@ -1,0 +1,97 @@
+"""Task-relevant uncertainty, the plan compatibility matrix and the STRUG / entropy bonuses."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planning.core.belief import ParticleBelief
+from planning.core.belief_reward import RootParticles, sample_root_particles
+from planning.domains import make_domain
+from planning.domains.tiger import LEFT, RIGHT
+from planning.solvers.determinize import determinized_plan
+from planning.solvers.entropy_bonus import EntropyBonus
+from planning.solvers.tru import TRUBonus, compatibility_matrix, task_relevant_uncertainty
+
+
+def tiger_matrix(states, rng):
+    tiger = make_domain("tiger")
+    plans = [determinized_plan(tiger, s, 10, rng) for s in states]
+    return tiger, plans, compatibility_matrix(tiger, plans, states, rollouts=3, rng=rng)
+
+
+def test_tru_is_zero_when_every_particle_shares_one_optimal_plan():
+    rng = np.random.default_rng(0)
+    states = (LEFT,) * 8
+    _, plans, S = tiger_matrix(states, rng)
+    assert all(p == plans[0] for p in plans)
+    assert task_relevant_uncertainty(S, np.ones(8)) == 0.0
+
+
+def test_tru_matches_hand_computation_on_uniform_tiger_belief():
+    # Plans open the door without the tiger: +10 on particles of the same side, -10 on the others.
+    # Every plan's mean under the uniform belief is 0, so eq. 6 gives sum_i sum_j (1/M) 10^2 = 100 M.
+    rng = np.random.default_rng(0)
+    states = (LEFT, RIGHT) * 3
+    _, _, S = tiger_matrix(states, rng)
+    expected_S = np.array([[10.0 if si == sj else -10.0 for sj in states] for si in states])
+    np.testing.assert_allclose(S, expected_S)
+    assert task_relevant_uncertainty(S, np.ones(6)) == pytest.approx(100.0 * 6)
+    # weights need not be normalized
+    assert task_relevant_uncertainty(S, np.full(6, 3.0)) == pytest.approx(600.0)
+
+
+def test_tru_bonus_of_an_informative_listen_is_positive_and_opening_earns_none():
+    rng = np.random.default_rng(1)
+    states = (LEFT, RIGHT) * 5
+    tiger, _, S = tiger_matrix(states, rng)
+    root = RootParticles(states, np.zeros(len(states)))
+    bonus = TRUBonus(tiger, beta=10.0, observation_samples=16, S=S, root=root)
+    b = bonus.root_belief(None, rng)
+    assert bonus.expected(b, ("listen",), rng) > 0.0
+    assert bonus.expected(b, ("open_left",), rng) == 0.0
+    heard_left = bonus.next_belief(b, ("listen",), "left", rng)
+    assert bonus(LEFT, ("listen",), b, heard_left) > 0.0
+    assert heard_left[0].weights[0] > heard_left[0].weights[1]
+
+
+def test_a_move_that_observes_nothing_in_lightdark2d_earns_no_bonus():
+    rng = np.random.default_rng(2)
+    domain = make_domain("lightdark2d")
+    belief = ParticleBelief.from_sampler(domain.sample_initial_state, 200, rng)
+    root = sample_root_particles(belief, 12, rng)
+    plans = [determinized_plan(domain, s, 40, rng) for s in root.states]
+    S = compatibility_matrix(domain, plans, root.states, rollouts=2, rng=rng)
+    assert task_relevant_uncertainty(S, root.weights) > 0.0
+    bonus = TRUBonus(domain, beta=10.0, observation_samples=8, S=S, root=root)
+    b = bonus.root_belief(belief, rng)
+    # From x ~ N(2, 1.5^2) a short left move never reaches a wall: every particle observes "none".
+    assert bonus.expected(b, ("left", 0.2), rng) == 0.0
+    assert bonus(None, ("left", 0.2), b, bonus.next_belief(b, ("left", 0.2), "none", rng)) == 0.0
+
+
+def test_entropy_bonus_is_positive_for_a_listen():
+    rng = np.random.default_rng(3)
+    tiger = make_domain("tiger")
+    belief = ParticleBelief([LEFT, RIGHT] * 50)
+    bonus = EntropyBonus(tiger, beta=10.0, observation_samples=8, num_particles=20, bin_width=0.5)
+    b = bonus.root_belief(belief, rng)
+    assert b[1] == pytest.approx(np.log(2))
+    assert bonus.expected(b, ("listen",), rng) > 0.0
+
+
+def test_compatibility_matrix_rejects_zero_rollouts():
+    with pytest.raises(ValueError, match="rollouts"):
+        compatibility_matrix(make_domain("tiger"), [[("listen",)]], (LEFT,), rollouts=0, rng=np.random.default_rng())
+
+
+def test_generic_determinized_planner_finds_the_treasure_without_a_heuristic():
+    tiger = make_domain("tiger")
+    plan = determinized_plan(tiger, LEFT, 10, np.random.default_rng(0), use_heuristic=False)
+    assert plan[-1] == ("open_right",)
+    domain = make_domain("lightdark1d")
+    plan = determinized_plan(domain, (2.4, False), 20, np.random.default_rng(0), use_heuristic=False)
+    state, total = (2.4, False), 0.0
+    for a in plan:
+        state, _, r, done = domain.step(state, a, np.random.default_rng(0))
+        total += r
+    assert total == 10.0
