@@ -96,6 +96,8 @@ def hausdorff_batched(observed: np.ndarray, scene: PredictedScene, stats: dict |
     own_slot = np.where(filled & ~np.append(shared, False)[slot_instance], slot_instance, num_inst)
     obs_cap = shared_obs[np.where(own_slot == num_inst, slot_instance, num_inst)].min(axis=1)  # (P, N)
     has_own = (own_slot < num_inst).any(axis=1)
+    # A particle made only of shared placements is already exact in both directions.
+    lower = np.where(has_own, lower, np.maximum(lower, obs_cap.max(axis=1)))
 
     by_segment = [np.nonzero((inst_segment == k) & ~shared)[0] for k in range(len(scene.segments))]
     pred_val: list = [None] * len(scene.segments)  # per segment: (I_k, n_l) bounds or exact values

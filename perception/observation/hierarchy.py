@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
-DEFAULT_VOXELS: tuple[float, ...] = (0.3, 0.1, 0.03)
+DEFAULT_VOXELS: tuple[float, ...] = (0.4, 0.2, 0.1, 0.05, 0.025)
 """Voxel edges (metres) of the coarse levels, coarsest first; the finest level is every point."""
 
 
@@ -21,9 +21,10 @@ DEFAULT_VOXELS: tuple[float, ...] = (0.3, 0.1, 0.03)
 class PointHierarchy:
     """Nested levels of ``points``: level ``l`` holds ``indices[l]`` (into ``points``), coarsest first.
 
-    ``parent[l]`` (len(indices[l]),) indexes level ``l - 1`` (``parent[0]`` is unused, all -1) and
-    ``radius[l]`` is the distance (metres) of each level-``l`` point to that parent, 0 for a point that is
-    its own parent (levels are nested). The last level is ``arange(N)``.
+    ``parent[l]`` (len(indices[l]),) indexes level ``l - 1`` (``parent[0]`` is unused, all -1): the
+    representative of the point's coarser voxel. ``radius[l]`` is the distance (metres) of each level-``l``
+    point to that parent, 0 for a point that is its own parent (levels are nested). The last level is
+    ``arange(N)``.
     """
 
     points: np.ndarray
@@ -39,27 +40,35 @@ class PointHierarchy:
         return len(self.indices)
 
 
-def _voxel_representatives(points: np.ndarray, candidates: np.ndarray, voxel: float) -> np.ndarray:
-    """Indices (subset of ``candidates``) keeping the first candidate in each voxel of edge ``voxel``."""
-    keys = np.floor(points[candidates] / voxel).astype(np.int64)
-    _, first = np.unique(keys, axis=0, return_index=True)
-    return candidates[np.sort(first)]
+def _voxel_keys(points: np.ndarray, voxel: float) -> np.ndarray:
+    """(N,) int64 key of each point's voxel (21 bits per axis: exact for clouds under ~2 km at 1 mm)."""
+    cells = np.floor(points / voxel).astype(np.int64) + (1 << 20)
+    return (cells[:, 0] << 42) | (cells[:, 1] << 21) | cells[:, 2]
 
 
 def build_hierarchy(points: np.ndarray, voxels: tuple[float, ...] = DEFAULT_VOXELS) -> PointHierarchy:
     """Build the levels of ``points`` (N, 3) metres: one representative per voxel for each edge in
-    ``voxels`` (coarsest first, each level a subset of the next), then every point."""
+    ``voxels`` (coarsest first, each level a subset of the next), then every point.
+
+    A point's parent is the representative of its voxel one level up (not its nearest representative:
+    that would need a KD-tree per level, and the bound only needs some nearby representative)."""
     points = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
     if len(points) == 0:
         raise ValueError("build_hierarchy: the point set is empty (expected (N, 3) with N >= 1)")
     if any(b >= a for a, b in zip(voxels, voxels[1:])):
         raise ValueError(f"build_hierarchy: voxels {voxels} must be strictly decreasing (coarsest first)")
-    levels = [np.arange(len(points))]
+    levels, parents = [np.arange(len(points))], []
     for voxel in reversed(voxels):  # finest first, so that each level is a subset of the finer one
-        levels.insert(0, _voxel_representatives(points, levels[0], voxel))
-    parents, radii = [np.full(len(levels[0]), -1)], [np.zeros(len(levels[0]))]
-    for coarse, fine in zip(levels, levels[1:]):
-        dist, parent = cKDTree(points[coarse]).query(points[fine])
-        parents.append(parent.astype(np.int64))
-        radii.append(dist)
+        fine = levels[0]
+        _, first, inverse = np.unique(_voxel_keys(points[fine], voxel), return_index=True, return_inverse=True)
+        order = np.argsort(first)  # keep representatives in point order
+        rank = np.empty_like(order)
+        rank[order] = np.arange(len(order))
+        levels.insert(0, fine[first[order]])
+        parents.insert(0, rank[inverse.reshape(-1)])
+    parents.insert(0, np.full(len(levels[0]), -1))
+    radii = [np.zeros(len(levels[0]))]
+    for level in range(1, len(levels)):
+        up = levels[level - 1][parents[level]]
+        radii.append(np.linalg.norm(points[levels[level]] - points[up], axis=1))
     return PointHierarchy(points, cKDTree(points), tuple(levels), tuple(parents), tuple(radii))

@@ -21,11 +21,16 @@ class ObservationModelConfig:
 
     sigma: float = 1e-3
     """Standard deviation of the Gaussian on the distance, metres (the paper's 1e-3)."""
-    distance: str = "hausdorff"
-    """``hausdorff``: the paper's symmetric max distance (exact); ``percentile``: the larger directed
-    ``percentile``-th percentile, robust to the few points no prediction explains."""
+    distance: str = "percentile"
+    """``percentile`` (default): the larger directed ``percentile``-th percentile; ``hausdorff``: the paper's
+    symmetric max distance (exact, batched). Why the default is robust (measured on 256 px SAPIEN renders of
+    generated objects, visibility-aware prediction, observed cloud restricted to points seen before,
+    see tests/integration/test_observation_prediction_sapien.py): Hausdorff is 0.294 m for the true
+    drawer model and for wrong-joint-type particles alike (0.286 m for all three door particles): a few stray
+    points decide it, so at sigma = 1e-3 it carries no information. The 95th percentile: true drawer 3.7 mm
+    vs wrong type 122 / 167 mm; true door 3.7 mm vs 99 / 171 mm."""
     percentile: float = 95.0
-    """Percentile (0, 100] used when ``distance == "percentile"``."""
+    """Percentile (0, 100] used when ``distance == "percentile"``; see ``distance`` for why 95."""
 
     def __post_init__(self) -> None:
         if not self.sigma > 0:

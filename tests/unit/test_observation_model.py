@@ -1,0 +1,109 @@
+"""The batched observation model: exact against the naive open3d loop, finite in log space, robust distance."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from perception.observation.hausdorff import hausdorff_batched, hausdorff_naive, percentile_distances
+from perception.observation.likelihood import (
+    ObservationModel,
+    ObservationModelConfig,
+    gaussian_log_density,
+    normalized_log_weights,
+)
+from perception.observation.scene import PredictedScene, static_and_links_scene
+
+
+def _random_rigid(rng: np.random.Generator, scale: float) -> np.ndarray:
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    w, x, y, z = q
+    out = np.eye(4)
+    out[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                   [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                   [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+    out[:3, 3] = rng.normal(0, scale, 3)
+    return out
+
+
+def _random_scene(rng: np.random.Generator, particles: int = 12, slots: int = 3) -> PredictedScene:
+    segments = tuple(rng.normal(0, 0.2, (int(rng.integers(20, 300)), 3)) for _ in range(4))
+    index = rng.integers(-1, len(segments), (particles, slots))
+    index[:, 0] = 0  # a shared body in every particle, so the shared-placement path runs too
+    transforms = np.stack([[_random_rigid(rng, 0.1) for _ in range(slots)] for _ in range(particles)])
+    transforms[:, 0] = np.eye(4)
+    transforms[::3, 1] = transforms[0, 1]  # some placements repeat across particles
+    index[::3, 1] = index[0, 1] if index[0, 1] >= 0 else 1
+    return PredictedScene(segments, index, transforms)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_batched_hausdorff_equals_naive_open3d_on_random_clouds(seed):
+    rng = np.random.default_rng(seed)
+    scene = _random_scene(rng)
+    observed = rng.normal(0, 0.25, (int(rng.integers(1, 500)), 3))
+    batched = hausdorff_batched(observed, scene)
+    naive = hausdorff_naive(observed, [scene.particle_cloud(p) for p in range(scene.num_particles)])
+    assert np.abs(batched - naive).max() <= 1e-9
+
+
+def test_batched_hausdorff_equals_naive_when_observed_is_one_particle():
+    rng = np.random.default_rng(7)
+    static = rng.uniform(0, 0.5, (800, 3))
+    link = rng.uniform(0, 0.3, (300, 3))
+    transforms = np.stack([[_random_rigid(rng, 0.02)] for _ in range(30)])
+    scene = static_and_links_scene(static, (link,), np.zeros((30, 1), np.int64), transforms)
+    observed = scene.particle_cloud(4)[::2] + rng.normal(0, 1e-3, (550, 3))
+    batched = hausdorff_batched(observed, scene)
+    naive = hausdorff_naive(observed, [scene.particle_cloud(p) for p in range(30)])
+    assert np.abs(batched - naive).max() <= 1e-9
+    assert np.argmin(batched) == 4
+
+
+def test_log_likelihood_stays_finite_for_far_off_particles_with_paper_sigma():
+    rng = np.random.default_rng(1)
+    segment = rng.normal(0, 0.1, (200, 3))
+    transforms = np.tile(np.eye(4), (3, 1, 1, 1))
+    transforms[1, 0, :3, 3] = [5.0, 0, 0]
+    transforms[2, 0, :3, 3] = [500.0, 0, 0]
+    scene = PredictedScene((segment,), np.zeros((3, 1), np.int64), transforms)
+    for distance in ("hausdorff", "percentile"):
+        model = ObservationModel(ObservationModelConfig(sigma=1e-3, distance=distance))
+        loglik = model.log_likelihood(segment, scene)
+        assert np.isfinite(loglik).all() and loglik[0] > loglik[1] > loglik[2]
+        weights = normalized_log_weights(loglik)
+        assert np.isfinite(weights).all() and np.isclose(np.exp(weights).sum(), 1.0)
+        assert np.exp(loglik[1]) == 0.0  # why log space: the linear likelihood underflows
+
+
+def test_gaussian_log_density_matches_the_closed_form():
+    d, sigma = np.array([0.0, 1e-3, 0.05]), 1e-3
+    expected = np.log(np.exp(-0.5 * (d[:2] / sigma) ** 2) / (sigma * np.sqrt(2 * np.pi)))
+    assert np.allclose(gaussian_log_density(d, sigma)[:2], expected)
+    assert np.isclose(gaussian_log_density(d, sigma)[2], -1250.0 - np.log(sigma * np.sqrt(2 * np.pi)))
+
+
+def test_percentile_distance_is_hausdorff_at_100_and_ignores_a_small_outlier_fraction():
+    rng = np.random.default_rng(2)
+    segment = rng.uniform(0, 0.3, (1000, 3))
+    scene = PredictedScene((segment,), np.zeros((1, 1), np.int64), np.eye(4)[None, None])
+    observed = np.concatenate([segment[::2], rng.uniform(0, 0.3, (25, 3)) + [0, 0, 1.0]])  # 5% far outliers
+    assert np.isclose(percentile_distances(observed, scene, 100.0)[0], hausdorff_batched(observed, scene)[0])
+    assert hausdorff_batched(observed, scene)[0] > 0.7
+    assert percentile_distances(observed, scene, 90.0)[0] < 0.05  # the 5% outliers are ignored
+    assert percentile_distances(observed, scene, 99.0)[0] > 0.7  # ... but not at a percentile they exceed
+
+
+def test_bad_inputs_name_what_is_wrong():
+    segment = np.zeros((3, 3))
+    scene = PredictedScene((segment,), np.zeros((1, 1), np.int64), np.eye(4)[None, None])
+    with pytest.raises(ValueError, match="empty"):
+        hausdorff_batched(np.zeros((0, 3)), scene)
+    with pytest.raises(ValueError, match="predict no points"):
+        PredictedScene((segment,), -np.ones((1, 1), np.int64), np.eye(4)[None, None])
+    with pytest.raises(ValueError, match="sigma"):
+        ObservationModelConfig(sigma=0.0)
+    with pytest.raises(ValueError, match="distance"):
+        ObservationModelConfig(distance="chamfer")
+    with pytest.raises(ValueError, match="particle depletion"):
+        normalized_log_weights(np.array([-np.inf, -np.inf]))
