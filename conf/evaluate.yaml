@@ -8,8 +8,10 @@ defaults:
   - solver: pomcp
   - updater: particle_filter
   - hydra: default
-  - override hydra/launcher: local
   - _self_
+  # experiment=<name>: a file in conf/experiment/ that sets a whole study's overrides.
+  - optional experiment: null
+  - override hydra/launcher: local
 
 # episodes, seed, progress, resume: defaults and docs in EvaluateConfig.
 

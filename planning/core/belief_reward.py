@@ -154,26 +154,43 @@ class UncertaintyReduction:
         return self.beta * (b[1] - b_next[1])
 
     def expected(self, b, action, rng) -> float:
-        """beta * (U(b) - E_o[U(b')]), o drawn from the root particles' own predictive distribution."""
+        """beta * (U(b) - E_o[U(b')]) under the root particles' own predictive distribution of o.
+
+        Each particle is stepped once. Discrete observations: the expectation is exact over the distinct
+        observations the particles produced, p(o) = sum_j b_j Z(o | s'_j, a). Continuous observations:
+        ``observation_samples`` draws of o (a particle j ~ b, then its observation).
+        """
         _require_likelihood(self.domain)
         particles, u_now = b
         if u_now == 0.0 or self.beta == 0.0:
             return 0.0
-        step, loglik = self.domain.step, self.domain.obs_log_likelihood
+        step = self.domain.step
         moved = [step(s, action, rng) for s in particles.states]
         weights = particles.weights
-        cumulative = np.cumsum(weights)
-        draws: dict = {}
-        for _ in range(self.observation_samples):
-            j = min(int(np.searchsorted(cumulative, rng.random() * cumulative[-1], side="right")), len(moved) - 1)
-            key = moved[j].observation if not moved[j].done else None
-            draws[key] = draws.get(key, 0) + 1
-        total = 0.0
-        for obs, count in draws.items():
+        if self.domain.info.continuous_observations:
+            cumulative = np.cumsum(weights)
+            picks = [min(int(np.searchsorted(cumulative, rng.random(), side="right")), len(moved) - 1)
+                     for _ in range(self.observation_samples)]
+            candidates: dict = {}
+            for j in picks:
+                key = None if moved[j].done else moved[j].observation
+                candidates[key] = candidates.get(key, 0.0) + 1.0 / len(picks)
+        else:
+            candidates = {None: float(sum(w for w, m in zip(weights, moved) if m.done))}
+            for m in moved:
+                if not m.done:
+                    candidates.setdefault(m.observation, -1.0)  # probability filled in below
+        expected_u = 0.0
+        mass = 0.0
+        for obs, prob in candidates.items():
             if obs is None:  # the episode ended: nothing learned
-                total += count * u_now
+                expected_u += prob * u_now
+                mass += prob
                 continue
-            log_lik = np.array([loglik(obs, m.next_state, action) for m in moved])
+            log_lik = np.array([self.domain.obs_log_likelihood(obs, m.next_state, action) for m in moved])
+            if prob < 0.0:
+                prob = float(weights @ np.exp(log_lik))
             log_w = tempered_log_weights(particles.log_weights, log_lik, self._min_ess(particles))
-            total += count * self.uncertainty(RootParticles(tuple(m.next_state for m in moved), log_w))
-        return self.beta * (u_now - total / self.observation_samples)
+            expected_u += prob * self.uncertainty(RootParticles(tuple(m.next_state for m in moved), log_w))
+            mass += prob
+        return self.beta * (u_now - expected_u / mass) if mass > 0.0 else 0.0

@@ -108,7 +108,10 @@ class LightDark1D:
         return [(obs + sigma * rng.standard_normal(), done) for _ in range(n)]
 
     def heuristic_plan(self, state: LightDark1DState, max_steps: int) -> list[Action]:
-        """With y known, unit moves toward 0 until |y| < 1, then stop.
+        """With y known, round(|y|) unit moves toward 0 (ending in [-0.5, 0.5], the goal's middle), then stop.
+
+        The middle rather than the first point inside (floor), so the plan still succeeds on a state up
+        to 0.5 away: plans of nearby particles are compatible, which is what TRU measures.
 
         If the goal is out of reach within ``max_steps``, stopping could only earn -10, so the plan moves
         toward 0 for all ``max_steps`` steps instead (return 0).
@@ -116,7 +119,7 @@ class LightDark1D:
         y, done = state
         if done or max_steps < 1:
             return []
-        moves = int(math.floor(abs(y)))  # |y| - floor(|y|) lies in [0, 1): inside the goal
+        moves = int(math.floor(abs(y) + 0.5))  # round half up: |y| - moves lies in [-0.5, 0.5)
         toward = (-1,) if y > 0 else (1,)
         if moves + 1 > max_steps:
             return [toward] * max_steps

@@ -80,8 +80,15 @@ class ActiveLearning:
             raise ValueError(f"active_learning needs {domain.info.name}.obs_log_likelihood")
         self.domain = domain
         self.config = config
-        bonus = EntropyBonus(domain, config.beta, config.observation_samples, config.num_belief_particles, config.entropy_bin)
-        info_search = POMCPOWConfig(**{**_search_fields(config), "max_depth": config.phase1_depth})
+        bonus = EntropyBonus(
+            domain,
+            beta=config.beta,
+            observation_samples=config.observation_samples,
+            num_particles=config.num_belief_particles,
+            bin_width=config.entropy_bin,
+        )
+        # Phase 1 rolls out at random: the task heuristic says nothing about information.
+        info_search = POMCPOWConfig(**{**_search_fields(config), "max_depth": config.phase1_depth, "rollout": "random"})
         self.explore = POMCPOW(InformationOnly(domain, config.terminal_penalty), info_search, belief_reward=bonus)
         self.exploit = POMCPOW(domain, POMCPOWConfig(**_search_fields(config)))
         self.steps = 0

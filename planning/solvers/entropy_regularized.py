@@ -45,7 +45,13 @@ class EntropyRegularized:
             raise ValueError(f"entropy_regularized needs {domain.info.name}.obs_log_likelihood")
         self.domain = domain
         self.config = config
-        bonus = EntropyBonus(domain, config.beta, config.observation_samples, config.num_belief_particles, config.entropy_bin)
+        bonus = EntropyBonus(
+            domain,
+            beta=config.beta,
+            observation_samples=config.observation_samples,
+            num_particles=config.num_belief_particles,
+            bin_width=config.entropy_bin,
+        )
         self.search = POMCPOW(domain, config, belief_reward=bonus)
 
     def plan(self, belief: ParticleBelief, rng) -> tuple[tuple, dict]:

@@ -169,6 +169,7 @@ class POMCPOW:
             onode.push(sp, reward, done, weight)
             sp, reward, done = onode.sample_particle(rng)
             onode.m += 1
+            anode.m_total += 1
             return onode, sp, reward, done, False
         onode = anode.obs_children.get(obs)
         new = onode is None
@@ -179,6 +180,7 @@ class POMCPOW:
             if reward_fn is not None and node.summary is not None and not done:
                 onode.summary = reward_fn.next_belief(node.summary, anode.action, obs, rng)
         onode.m += 1
+        anode.m_total += 1
         weight = math.exp(self.loglik(obs, sp, anode.action)) if self.continuous_obs else 1.0
         onode.push(sp, reward, done, weight)
         if new:

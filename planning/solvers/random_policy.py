@@ -13,6 +13,12 @@ class RandomConfig:
 
     num_sims: int | None = None
     """Ignored (kept so one ``solver.num_sims=`` override applies to every solver)."""
+    rollout: str = "random"
+    """Ignored (kept so one ``solver.rollout=`` override applies to every solver)."""
+
+    def __post_init__(self) -> None:
+        if self.num_sims is not None and self.num_sims < 1:
+            raise ValueError(f"random.num_sims must be >= 1 (or None), got {self.num_sims}")
 
 
 class RandomPolicy:

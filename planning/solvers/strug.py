@@ -50,8 +50,9 @@ class STRUGConfig(POMCPOWConfig):
     """Use the domain's heuristic_plan where it has one (else the generic determinized UCT)."""
     planner_sims: int = 300
     """Simulations of the generic determinized planner per particle."""
-    tru_mean_over_plans: bool = False
-    """Divide eq. 6's sum over the M plans by M, making TRU (and beta's meaning) independent of M."""
+    tru_mean_over_plans: bool = True
+    """Divide eq. 6's sum over the M plans by M (the bonus weight becomes beta / M), so that beta means the
+    same whatever M is; False keeps eq. 6's plain sum, whose bonus grows linearly with M."""
     tru_unbiased: bool = False
     """Correct TRU for the number of effective root particles (see task_relevant_uncertainty)."""
     min_ess_fraction: float = 0.0
@@ -97,9 +98,16 @@ class STRUG:
         S = compatibility_matrix(self.domain, plans, root.states, cfg.rollouts, rng)
         bonus_weight = cfg.beta / len(plans) if cfg.tru_mean_over_plans else cfg.beta
         t2 = time.perf_counter()
-        action, info = self.search.search(belief, rng, TRUBonus(
-            self.domain, bonus_weight, cfg.observation_samples, cfg.min_ess_fraction, S=S, root=root, unbiased=cfg.tru_unbiased
-        ))
+        bonus = TRUBonus(
+            self.domain,
+            beta=bonus_weight,
+            observation_samples=cfg.observation_samples,
+            min_ess_fraction=cfg.min_ess_fraction,
+            S=S,
+            root=root,
+            unbiased=cfg.tru_unbiased,
+        )
+        action, info = self.search.search(belief, rng, bonus)
         t3 = time.perf_counter()
         info.update(
             S=S,

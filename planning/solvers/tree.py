@@ -22,7 +22,7 @@ class BeliefNode:
 class ActionNode:
     """A history-action pair ha: Q estimate, visit count and observation children."""
 
-    __slots__ = ("action", "n", "q", "obs_children", "obs_list", "prefix_stats", "bonus")
+    __slots__ = ("action", "n", "q", "obs_children", "obs_list", "prefix_stats", "bonus", "m_total")
 
     def __init__(self, action: tuple, prefix_stats: list | None = None) -> None:
         self.action = action
@@ -32,6 +32,7 @@ class ActionNode:
         self.obs_list: list[ObsNode] = []
         self.prefix_stats = prefix_stats  # HPW: the [n, q] cells of this action's discrete prefixes
         self.bonus: float | None = None  # expected belief-dependent reward, computed on first visit
+        self.m_total = 0  # sum of the children's generation counts M(hao)
 
     def add_observation(self, obs) -> "ObsNode":
         node = ObsNode(obs)
@@ -41,10 +42,7 @@ class ActionNode:
 
     def pick_observation(self, rng) -> "ObsNode":
         """An existing child drawn in proportion to how often it was generated, M(hao)."""
-        total = 0
-        for o in self.obs_list:
-            total += o.m
-        x = rng.random() * total
+        x = rng.random() * self.m_total
         for o in self.obs_list:
             x -= o.m
             if x < 0:
@@ -110,7 +108,21 @@ def select_action(search, node: BeliefNode, rng) -> ActionNode:
         if action not in node.action_index:
             node.action_index[action] = child = ActionNode(action)
             node.actions.append(child)
-    return _ucb_pick(node.actions, node.n, search.c, _q, _n)
+    return _ucb_action(node.actions, node.n, search.c)
+
+
+def _ucb_action(children: list[ActionNode], parent_n: int, c: float) -> ActionNode:
+    """``_ucb_pick`` over action nodes, inlined: this runs once per tree step."""
+    log_n = math.log(parent_n) if parent_n > 0 else 0.0
+    best, best_score = None, -math.inf
+    for child in children:
+        n = child.n
+        if n == 0:
+            return child
+        score = child.q + c * math.sqrt(log_n / n)
+        if score > best_score:
+            best, best_score = child, score
+    return best
 
 
 def _select_hpw(search, node: BeliefNode, rng) -> ActionNode:
@@ -138,15 +150,7 @@ def _select_hpw(search, node: BeliefNode, rng) -> ActionNode:
         child = ActionNode(action, prefix_stats=cells)
         children.append(child)
         node.actions.append(child)
-    return _ucb_pick(children, parent_n, search.c, _q, _n)
-
-
-def _q(a: ActionNode) -> float:
-    return a.q
-
-
-def _n(a: ActionNode) -> int:
-    return a.n
+    return _ucb_action(children, parent_n, search.c)
 
 
 def tree_stats(root: BeliefNode) -> dict[str, Any]:

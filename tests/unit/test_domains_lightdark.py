@@ -81,13 +81,15 @@ def test_lightdark1d_reinvigorate_gives_states_near_the_observation():
 
 
 @pytest.mark.parametrize("y", [0.3, -0.7, 2.0, 3.6, -4.2, 12.01])
-def test_lightdark1d_heuristic_plan_reaches_the_goal_with_fewest_moves(y):
+def test_lightdark1d_heuristic_plan_stops_in_the_middle_of_the_goal(y):
     domain, r = LightDark1D(), rng(4)
     plan = domain.heuristic_plan((y, False), 100)
-    assert plan[-1] == (0,) and len(plan) == math.floor(abs(y)) + 1
+    assert plan[-1] == (0,) and len(plan) == math.floor(abs(y) + 0.5) + 1
     state, reward = (y, False), None
-    for action in plan:
+    for action in plan[:-1]:
         state, _, reward, _ = domain.step(state, action, r)
+    assert abs(state[0]) <= 0.5  # robust: the same plan succeeds from any state within 0.5 of this one
+    state, _, reward, _ = domain.step(state, plan[-1], r)
     assert reward == 10.0 and domain.is_terminal(state)
 
 

@@ -1,0 +1,17 @@
+# @package _global_
+# Table I, toy columns: every solver with the same budget and rollout on every toy domain.
+#   python -m pipeline.evaluate -m experiment=table1_toy \
+#     domain=tiger,extended_tiger,lightdark1d,lightdark2d \
+#     solver=random,pomcp,pomcpow,entropy_regularized,active_learning,strug
+#   python -m pipeline.table data/sweeps/table1_toy
+# Budget: 1000 simulations per decision for every solver. Rollouts: the domain's heuristic_plan from the
+# rollout state (the value of knowing the state), the same for every tree solver; random ignores both.
+episodes: 100
+seed: 0
+progress: false
+solver:
+  num_sims: 1000
+  rollout: heuristic
+hydra:
+  sweep:
+    dir: ${paths.data_dir}/sweeps/table1_toy
