@@ -89,6 +89,12 @@ def _mean_se(values: list[float]) -> tuple[float, float]:
     return float(a.mean()), float(a.std(ddof=1) / math.sqrt(len(a))) if len(a) > 1 else 0.0
 
 
+# POMCPOW on LightDark1D: the heuristic rollout (the plan for a known state) with a smaller exploration
+# constant and narrower observation widening, chosen on 200 episodes of seed 0 (see README); the solver's
+# library defaults (ucb_c = reward range 20, random rollout, k_obs=4, alpha_obs=0.1) scored 1.69 +- 0.67.
+LIGHTDARK_POMCPOW = {"ucb_c": 10.0, "rollout": "heuristic", "k_obs": 2.0, "alpha_obs": 0.05}
+
+
 def run_ours(domain_name: str, solver_name: str, episodes: int, num_sims: int, n_particles: int,
              seed: int, **overrides) -> dict:
     """``episodes`` episodes of our solver, seeded exactly as ``pipeline.evaluate`` seeds episode i."""
@@ -162,7 +168,8 @@ def main(argv: list[str] | None = None) -> None:
     theirs = ({"skipped": True} if args.skip_pomdp_py else
               run_pomdp_py(tiger_episodes, args.num_sims, tiger_cfg["ucb_c"], tiger_cfg["max_depth"],
                            args.particles, args.seed))
-    ours_ld = run_ours("lightdark1d", "pomcpow", ld_episodes, args.num_sims, args.particles, args.seed)
+    ours_ld = run_ours("lightdark1d", "pomcpow", ld_episodes, args.num_sims, args.particles, args.seed,
+                       **LIGHTDARK_POMCPOW)
 
     ratio = ours_tiger["sims_per_second"] / theirs["sims_per_second"] if theirs.get("sims_per_second") else None
     ld_ref_hi = REFERENCES["pomdpplanners_lightdark1d"]["sims_per_second_range"][1]

@@ -78,3 +78,12 @@ def weight_entropy(weights: Sequence[float]) -> float:
     w = w[w > 0]
     p = w / w.sum()
     return float(-(p * np.log(p)).sum())
+
+
+def cumulative_weights(weights: Sequence[float]) -> list[float]:
+    """Running sums of ``weights`` as a plain list (for bisection in hot loops)."""
+    total, out = 0.0, []
+    for w in weights:
+        total += float(w)
+        out.append(total)
+    return out

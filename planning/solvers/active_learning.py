@@ -13,8 +13,13 @@ from typing import ClassVar
 
 from planning.core.belief import ParticleBelief
 from planning.core.belief_reward import sample_root_particles
-from planning.core.pomdp import POMDP, StepResult, has_obs_likelihood
-from planning.solvers.entropy_bonus import EntropyBonus, histogram_entropy, histogram_mode
+from planning.core.pomdp import POMDP, StepResult
+from planning.solvers.entropy_bonus import (
+    entropy_bonus_for,
+    histogram_entropy,
+    histogram_mode,
+    validate_entropy_fields,
+)
 from planning.solvers.pomcpow import POMCPOW, POMCPOWConfig
 
 
@@ -43,16 +48,14 @@ class ActiveLearningConfig(POMCPOWConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        for name in ("beta", "terminal_penalty", "entropy_threshold"):
+        validate_entropy_fields(self)
+        for name in ("terminal_penalty", "entropy_threshold"):
             if getattr(self, name) < 0:
                 raise ValueError(f"active_learning.{name} must be >= 0, got {getattr(self, name)}")
-        for name in ("phase1_depth", "num_belief_particles"):
-            if getattr(self, name) < 1:
-                raise ValueError(f"active_learning.{name} must be >= 1, got {getattr(self, name)}")
+        if self.phase1_depth < 1:
+            raise ValueError(f"active_learning.phase1_depth must be >= 1, got {self.phase1_depth}")
         if self.phase1_max_steps < 0:
             raise ValueError(f"active_learning.phase1_max_steps must be >= 0, got {self.phase1_max_steps}")
-        if not self.entropy_bin > 0:
-            raise ValueError(f"active_learning.entropy_bin must be > 0, got {self.entropy_bin}")
 
 
 class InformationOnly:
@@ -76,17 +79,9 @@ class ActiveLearning:
     """``plan(belief, rng) -> (action, info)``; ``reset()`` starts a new episode's phase 1."""
 
     def __init__(self, domain: POMDP, config: ActiveLearningConfig = ActiveLearningConfig()) -> None:
-        if not has_obs_likelihood(domain):
-            raise ValueError(f"active_learning needs {domain.info.name}.obs_log_likelihood")
         self.domain = domain
         self.config = config
-        bonus = EntropyBonus(
-            domain,
-            beta=config.beta,
-            observation_samples=config.observation_samples,
-            num_particles=config.num_belief_particles,
-            bin_width=config.entropy_bin,
-        )
+        bonus = entropy_bonus_for(domain, config)
         # Phase 1 rolls out at random: the task heuristic says nothing about information.
         info_search = POMCPOWConfig(**{**_search_fields(config), "max_depth": config.phase1_depth, "rollout": "random"})
         self.explore = POMCPOW(InformationOnly(domain, config.terminal_penalty), info_search, belief_reward=bonus)

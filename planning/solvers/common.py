@@ -50,6 +50,32 @@ def default_ucb_c(domain: POMDP, ucb_c: float | None) -> float:
     return float(hi - lo)
 
 
+def execute_plan(domain: POMDP, plan, state, rng) -> float:
+    """Discounted return of the open-loop ``plan`` from ``state`` (stops at a terminal transition)."""
+    gamma, step = domain.info.discount, domain.step
+    total, discount = 0.0, 1.0
+    for action in plan:
+        state, _, reward, done = step(state, action, rng)
+        total += discount * reward
+        if done:
+            break
+        discount *= gamma
+    return total
+
+
+def random_rollout(domain: POMDP, state, depth: int, rng, pick_action) -> float:
+    """Discounted return of ``depth`` steps of ``pick_action(rng)`` actions (stops at a terminal transition)."""
+    gamma, step = domain.info.discount, domain.step
+    total, discount = 0.0, 1.0
+    for _ in range(depth):
+        state, _, reward, done = step(state, pick_action(rng), rng)
+        total += discount * reward
+        if done:
+            break
+        discount *= gamma
+    return total
+
+
 def heuristic_rollout(domain: POMDP, state, depth: int, rng) -> float:
     """Discounted return of the domain's ``heuristic_plan`` from ``state`` (the plan it would follow if
     ``state`` were known), executed open loop for at most ``depth`` steps.
@@ -57,15 +83,7 @@ def heuristic_rollout(domain: POMDP, state, depth: int, rng) -> float:
     It estimates the value of knowing the state: optimistic under uncertainty, which is what the
     belief-dependent bonuses of STRUG and the entropy baselines correct for.
     """
-    gamma, step = domain.info.discount, domain.step
-    total, discount = 0.0, 1.0
-    for action in domain.heuristic_plan(state, depth):
-        state, _, reward, done = step(state, action, rng)
-        total += discount * reward
-        if done:
-            break
-        discount *= gamma
-    return total
+    return execute_plan(domain, domain.heuristic_plan(state, depth), state, rng)
 
 
 def check_rollout(name: str, rollout: str) -> None:

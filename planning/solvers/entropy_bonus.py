@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from planning.core.belief import weight_entropy
 from planning.core.belief_reward import RootParticles, UncertaintyReduction, sample_root_particles
 from planning.core.observations import discretize_observation
+from planning.core.pomdp import POMDP, has_obs_likelihood
 
 
 def histogram_entropy(b: RootParticles, bin_width: float) -> float:
@@ -49,3 +50,27 @@ class EntropyBonus(UncertaintyReduction):
 
     def uncertainty(self, b: RootParticles) -> float:
         return histogram_entropy(b, self.bin_width)
+
+
+def validate_entropy_fields(config) -> None:
+    """Check a solver config's entropy-bonus fields (beta, num_belief_particles, entropy_bin)."""
+    name = config.solver_name
+    if config.beta < 0:
+        raise ValueError(f"{name}.beta must be >= 0, got {config.beta}")
+    if config.num_belief_particles < 1:
+        raise ValueError(f"{name}.num_belief_particles must be >= 1, got {config.num_belief_particles}")
+    if not config.entropy_bin > 0:
+        raise ValueError(f"{name}.entropy_bin must be > 0, got {config.entropy_bin}")
+
+
+def entropy_bonus_for(domain: POMDP, config) -> EntropyBonus:
+    """The entropy bonus a solver config describes, once the domain is known to have the likelihood it needs."""
+    if not has_obs_likelihood(domain):
+        raise ValueError(f"{config.solver_name} needs {domain.info.name}.obs_log_likelihood")
+    return EntropyBonus(
+        domain,
+        beta=config.beta,
+        observation_samples=config.observation_samples,
+        num_particles=config.num_belief_particles,
+        bin_width=config.entropy_bin,
+    )

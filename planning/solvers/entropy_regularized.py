@@ -7,8 +7,8 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 from planning.core.belief import ParticleBelief
-from planning.core.pomdp import POMDP, has_obs_likelihood
-from planning.solvers.entropy_bonus import EntropyBonus
+from planning.core.pomdp import POMDP
+from planning.solvers.entropy_bonus import entropy_bonus_for, validate_entropy_fields
 from planning.solvers.pomcpow import POMCPOW, POMCPOWConfig
 
 
@@ -29,29 +29,16 @@ class EntropyRegularizedConfig(POMCPOWConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.beta < 0:
-            raise ValueError(f"entropy_regularized.beta must be >= 0, got {self.beta}")
-        if self.num_belief_particles < 1:
-            raise ValueError(f"entropy_regularized.num_belief_particles must be >= 1, got {self.num_belief_particles}")
-        if not self.entropy_bin > 0:
-            raise ValueError(f"entropy_regularized.entropy_bin must be > 0, got {self.entropy_bin}")
+        validate_entropy_fields(self)
 
 
 class EntropyRegularized:
     """``plan(belief, rng) -> (action, info)``."""
 
     def __init__(self, domain: POMDP, config: EntropyRegularizedConfig = EntropyRegularizedConfig()) -> None:
-        if not has_obs_likelihood(domain):
-            raise ValueError(f"entropy_regularized needs {domain.info.name}.obs_log_likelihood")
         self.domain = domain
         self.config = config
-        bonus = EntropyBonus(
-            domain,
-            beta=config.beta,
-            observation_samples=config.observation_samples,
-            num_particles=config.num_belief_particles,
-            bin_width=config.entropy_bin,
-        )
+        bonus = entropy_bonus_for(domain, config)
         self.search = POMCPOW(domain, config, belief_reward=bonus)
 
     def plan(self, belief: ParticleBelief, rng) -> tuple[tuple, dict]:

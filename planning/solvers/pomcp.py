@@ -10,7 +10,7 @@ import math
 import time
 from dataclasses import dataclass
 
-from planning.core.belief import ParticleBelief
+from planning.core.belief import ParticleBelief, cumulative_weights
 from planning.core.observations import discretize_observation
 from planning.core.pomdp import POMDP
 from planning.core.random_source import FastRandom
@@ -20,6 +20,7 @@ from planning.solvers.common import (
     check_rollout,
     default_ucb_c,
     heuristic_rollout,
+    random_rollout,
     require_heuristic,
     validate_common,
 )
@@ -101,7 +102,7 @@ class POMCP:
         frng = FastRandom.wrap(rng)
         root = self._reused if (self.config.reuse_tree and self._reused is not None) else _VNode()
         t0 = time.perf_counter()
-        cumulative = list(_cumulative(belief.probabilities))
+        cumulative = cumulative_weights(belief.probabilities)
         particles = belief.particles
         sims = 0
         depth_reached = 0
@@ -171,30 +172,8 @@ class POMCP:
     def _rollout(self, state, depth: int, rng) -> float:
         if self.config.rollout == "heuristic":
             return heuristic_rollout(self.domain, state, depth, rng)
-        return _uniform_rollout(self.domain, self.actions, state, depth, rng)
-
-
-def _uniform_rollout(domain: POMDP, actions: list, state, depth: int, rng: FastRandom) -> float:
-    """Discounted return of uniformly random actions from ``actions`` (the search's finite set)."""
-    gamma = domain.info.discount
-    step = domain.step
-    n = len(actions)
-    total, discount = 0.0, 1.0
-    for _ in range(depth):
-        state, _, reward, done = step(state, actions[min(int(rng.random() * n), n - 1)], rng)
-        total += discount * reward
-        if done:
-            break
-        discount *= gamma
-    return total
-
-
-def _cumulative(probabilities) -> list[float]:
-    total, out = 0.0, []
-    for p in probabilities:
-        total += float(p)
-        out.append(total)
-    return out
+        actions, n = self.actions, len(self.actions)
+        return random_rollout(self.domain, state, depth, rng, lambda r: actions[min(int(r.random() * n), n - 1)])
 
 
 def _count_nodes(root: _VNode) -> int:

@@ -15,7 +15,7 @@ import time
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
-from planning.core.belief import ParticleBelief
+from planning.core.belief import ParticleBelief, cumulative_weights
 from planning.core.belief_reward import BeliefDependentReward
 from planning.core.pomdp import POMDP
 from planning.core.random_source import FastRandom
@@ -24,6 +24,7 @@ from planning.solvers.common import (
     check_rollout,
     default_ucb_c,
     heuristic_rollout,
+    random_rollout,
     require_heuristic,
     validate_common,
 )
@@ -112,7 +113,7 @@ class POMCPOW:
         root = BeliefNode()
         if belief_reward is not None:
             root.summary = belief_reward.root_belief(belief, frng)
-        cumulative = _cumulative(belief.probabilities)
+        cumulative = cumulative_weights(belief.probabilities)
         sims, deepest = 0, 0
         for _ in SearchBudget(self.config.num_sims, self.config.max_seconds).iterations():
             state = belief.particles[frng.choice_index(cumulative)]
@@ -193,24 +194,4 @@ class POMCPOW:
             return 0.0
         if self.config.rollout == "heuristic":
             return heuristic_rollout(self.domain, state, depth, rng)
-        return _schema_rollout(self.domain, state, depth, rng)
-
-
-def _schema_rollout(domain: POMDP, state, depth: int, rng) -> float:
-    gamma, step, sample = domain.info.discount, domain.step, domain.action_schema.sample
-    total, discount = 0.0, 1.0
-    for _ in range(depth):
-        state, _, reward, done = step(state, sample(rng), rng)
-        total += discount * reward
-        if done:
-            break
-        discount *= gamma
-    return total
-
-
-def _cumulative(probabilities) -> list[float]:
-    total, out = 0.0, []
-    for p in probabilities:
-        total += float(p)
-        out.append(total)
-    return out
+        return random_rollout(self.domain, state, depth, rng, self.schema.sample)

@@ -14,19 +14,7 @@ import numpy as np
 
 from planning.core.belief_reward import RootParticles, UncertaintyReduction
 from planning.core.pomdp import POMDP
-
-
-def execute_plan(domain: POMDP, plan: list[tuple], state, rng) -> float:
-    """Discounted return of the open-loop ``plan`` from ``state`` (stops at a terminal transition)."""
-    gamma = domain.info.discount
-    total, discount = 0.0, 1.0
-    for action in plan:
-        state, _, reward, done = domain.step(state, action, rng)
-        total += discount * reward
-        discount *= gamma
-        if done:
-            break
-    return total
+from planning.solvers.common import execute_plan
 
 
 def compatibility_matrix(domain: POMDP, plans: list[list[tuple]], states, rollouts: int, rng) -> np.ndarray:
