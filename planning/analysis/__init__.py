@@ -1,0 +1,1 @@
+"""Measurements of episodes that are not part of any solver: uncertainty traces for plots and reports."""
