@@ -34,17 +34,21 @@ def link_index_lut(desc: ObjectDescription, seg_ids: dict[int, str]) -> np.ndarr
 
 def link_mask(entity_ids: np.ndarray, lut: np.ndarray) -> np.ndarray:
     """(H, W) int16 link index per pixel (-1: background, floor, table)."""
-    ids = np.clip(entity_ids, 0, len(lut) - 1)
-    return np.where(entity_ids < len(lut), lut[ids], -1).astype(np.int16)
+    # One clipped gather through the lut with a trailing -1: ids past the lut land on it (background),
+    # negative ids on entry 0, exactly as clip-then-mask would do, in one pass instead of four.
+    padded = np.append(lut, np.int16(-1)).astype(np.int16, copy=False)
+    return np.take(padded, entity_ids, mode="clip")
 
 
 def movable_link_annotations(desc: ObjectDescription, frame: Frame, mask: np.ndarray, qpos: np.ndarray,
-                             base_pose: np.ndarray, min_pixels: int = 1) -> list[dict]:
+                             base_pose: np.ndarray, min_pixels: int = 1,
+                             axes: dict[str, tuple[np.ndarray, np.ndarray]] | None = None) -> list[dict]:
     """One dict per movable link with at least ``min_pixels`` pixels in ``mask``.
 
-    qpos: (J,) joint values in ``desc.movable_joints`` order; base_pose: (4, 4) world pose of the root.
+    qpos: (J,) joint values in ``desc.movable_joints`` order; base_pose: (4, 4) world pose of the root;
+    axes: ``joint_axes(desc, qpos, base_pose)`` where the caller already has it (one per joint configuration).
     """
-    axes = joint_axes(desc, qpos, base_pose)
+    axes = joint_axes(desc, qpos, base_pose) if axes is None else axes
     rot, trans = frame.extrinsics[:3, :3], frame.extrinsics[:3, 3]
     counts = np.bincount(mask[mask >= 0].ravel(), minlength=len(desc.links))
     index = {link.name: i for i, link in enumerate(desc.links)}

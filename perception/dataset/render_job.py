@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from perception.assets.generator import generate_object
+from perception.assets.kinematics import joint_axes
 from perception.assets.layout import GeneratorConfig
 from perception.assets.loader import load_partnet_mobility
 from perception.dataset.annotate import link_index_lut, link_mask, movable_link_annotations
@@ -75,6 +76,8 @@ def render_object(world: CabinetWorld, camera: HeadCamera, job: RenderJob, rng: 
         q = world.sample_joint_positions(rng, job.open_probability)
         world.set_joint_positions(q)
         base = world.base_pose()
+        axes = joint_axes(desc, q, base)  # the same for every view of this configuration
+        qpos = dict(zip(world.joint_names, map(float, q)))
         for _ in range(job.views):
             camera.set_pose(sample_view(world, camera.config, rng, bounds))
             frame = camera.capture()
@@ -86,11 +89,11 @@ def render_object(world: CabinetWorld, camera: HeadCamera, job: RenderJob, rng: 
                 "object": desc.name,
                 "object_folder": str(desc.folder),
                 "link_names": [link.name for link in desc.links],
-                "qpos": dict(zip(world.joint_names, map(float, q))),
+                "qpos": dict(qpos),
                 "base_pose": base.tolist(),
                 "intrinsics": frame.intrinsics.tolist(),
                 "extrinsics": frame.extrinsics.tolist(),
-                "links": movable_link_annotations(desc, frame, mask, q, base),
+                "links": movable_link_annotations(desc, frame, mask, q, base, axes=axes),
             })
             k += 1
             on_frame()

@@ -11,6 +11,7 @@ import inspect
 
 import numpy as np
 import sapien
+from sapien.wrapper.articulation_builder import LinkBuilder as SapienLinkBuilder
 
 from perception.assets.description import Geometry, Joint, ObjectDescription
 
@@ -53,6 +54,71 @@ def _add_collision(builder, geom: Geometry, pose: sapien.Pose, material, density
         builder.add_sphere_collision(pose, geom.size[0], material=material, density=density)
 
 
+def obj_hull_points(path: str) -> np.ndarray | None:
+    """(N, 3) float32 face-corner vertices of a single-mesh OBJ file, in the order Assimp hands them to
+    PhysX; None where the file has more than one group, object or material (Assimp may split and reorder
+    those), so the caller falls back on SAPIEN's own file loader.
+
+    Why not SAPIEN's loader: it reads each file through Assimp, whose OBJ importer zeroes a 16 MB buffer
+    per file (~2 ms, most of an object's build time); cooking these points gives bit-identical hulls
+    (checked on 748 generated files, and by ``tests/integration/test_render_stage.py``)."""
+    verts, corners, groups = [], [], 0
+    with open(path) as f:
+        for line in f:
+            head = line[:2]
+            if head == "v ":
+                verts.append(line.split()[1:4])
+            elif head == "f ":
+                for token in line.split()[1:]:
+                    index = int(token.split("/", 1)[0])
+                    if index <= 0:  # relative indices: leave them to Assimp
+                        return None
+                    corners.append(index - 1)
+            elif line.startswith(("usemtl", "o ", "g ")):
+                groups += 1
+                if groups > 1:
+                    return None
+    if not corners:
+        return None
+    return np.asarray(verts, dtype=np.float32)[corners]
+
+
+def _physx_link_component(link_builder, link_parent, hulls: dict[str, np.ndarray]):
+    """SAPIEN's ``LinkBuilder.build_physx_component`` for a link whose collisions are all convex meshes in
+    ``hulls`` (points per file): the same shapes, in the same order and with the same settings, cooked from
+    the points instead of read from the files."""
+    records = link_builder.collision_records
+    link_builder.collision_records = []
+    try:
+        component = type(link_builder).build_physx_component(link_builder, link_parent)
+    finally:
+        link_builder.collision_records = records
+    for r in records:  # as in sapien/wrapper/actor_builder.py
+        shape = sapien.physx.PhysxCollisionShapeConvexMesh(hulls[r.filename], r.scale, r.material)
+        shape.local_pose = r.pose
+        shape.set_collision_groups(link_builder.collision_groups)
+        shape.set_density(r.density)
+        shape.set_patch_radius(r.patch_radius)
+        shape.set_min_patch_radius(r.min_patch_radius)
+        component.attach(shape)
+    return component
+
+
+def _use_point_hulls(link_builder) -> None:
+    """Cook this link's convex meshes from parsed points where every one of them parses (plain SAPIEN
+    builders only: ManiSkill's builder keeps its own path)."""
+    records = link_builder.collision_records
+    if not records or not isinstance(link_builder, SapienLinkBuilder):
+        return
+    if any(r.type != "convex_mesh" for r in records):
+        return
+    hulls = {r.filename: obj_hull_points(r.filename) for r in records if r.filename.lower().endswith(".obj")}
+    if len(hulls) != len({r.filename for r in records}) or any(h is None for h in hulls.values()):
+        return
+    link_builder.build_physx_component = (
+        lambda link_parent=None: _physx_link_component(link_builder, link_parent, hulls))
+
+
 def _set_joint(link_builder, joint: Joint, friction: float) -> None:
     axis2joint = axis_frame(joint.axis)
     limits = [] if joint.type == "fixed" else [[joint.lower, joint.upper]]
@@ -83,6 +149,7 @@ def build_articulation(scene, desc: ObjectDescription, density: float, material,
                 _add_visual(lb, v.geometry, sapien.Pose(v.origin), v.name)
         for c in link.collisions:
             _add_collision(lb, c.geometry, sapien.Pose(c.origin), material, density)
+        _use_point_hulls(lb)
         if joint is None:
             lb.set_joint_properties("fixed" if fix_root else "undefined", [], sapien.Pose(), sapien.Pose())
         else:
