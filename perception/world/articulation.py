@@ -14,6 +14,7 @@ import sapien
 from sapien.wrapper.articulation_builder import LinkBuilder as SapienLinkBuilder
 
 from perception.assets.description import Geometry, Joint, ObjectDescription
+from perception.world.obj_visuals import read_simple_obj, visual_shape
 
 # SAPIEN's capsule/cylinder axis is x; URDF's cylinder axis is z.
 _Z_TO_X = sapien.Pose(q=[0.7071068, 0, 0.7071068, 0])
@@ -104,19 +105,55 @@ def _physx_link_component(link_builder, link_parent, hulls: dict[str, np.ndarray
     return component
 
 
-def _use_point_hulls(link_builder) -> None:
+def _use_point_hulls(link_builder, meshes: dict | None = None) -> None:
     """Cook this link's convex meshes from parsed points where every one of them parses (plain SAPIEN
-    builders only: ManiSkill's builder keeps its own path)."""
+    builders only: ManiSkill's builder keeps its own path). ``meshes``: files already read by
+    ``read_simple_obj`` (filename -> mesh or None), whose face-corner vertices are these points."""
     records = link_builder.collision_records
     if not records or not isinstance(link_builder, SapienLinkBuilder):
         return
     if any(r.type != "convex_mesh" for r in records):
         return
-    hulls = {r.filename: obj_hull_points(r.filename) for r in records if r.filename.lower().endswith(".obj")}
+    meshes = meshes or {}
+    hulls = {r.filename: meshes[r.filename].vertices if meshes.get(r.filename) is not None
+             else obj_hull_points(r.filename) for r in records if r.filename.lower().endswith(".obj")}
     if len(hulls) != len({r.filename for r in records}) or any(h is None for h in hulls.values()):
         return
     link_builder.build_physx_component = (
         lambda link_parent=None: _physx_link_component(link_builder, link_parent, hulls))
+
+
+def _render_link_component(link_builder, meshes: dict):
+    """SAPIEN's ``ActorBuilder.build_render_component`` for a link whose visuals are all files in
+    ``meshes`` (parsed per file): the same shapes, order, poses, scales and names, built from arrays."""
+    component = sapien.render.RenderBodyComponent()
+    for r in link_builder.visual_records:
+        shape = visual_shape(meshes[r.filename], r.scale)
+        shape.local_pose = r.pose
+        shape.name = r.name
+        component.attach(shape)
+    component.name = link_builder.name
+    return component
+
+
+def _use_array_visuals(link_builder, meshes: dict) -> None:
+    """Build this link's visual meshes from parsed arrays where every one of them is a file that
+    ``read_simple_obj`` reproduces exactly (generated parts); otherwise SAPIEN loads the files itself
+    (real PartNet-Mobility parts with UVs and textures). Each part stays its own shape, in file order:
+    merging parts per material gained nothing measurable once Assimp was out of the way, and would change
+    the draw order that decides ties between coplanar faces. ``meshes`` caches what was read, by filename."""
+    records = link_builder.visual_records
+    if not records or not isinstance(link_builder, SapienLinkBuilder):
+        return
+    if any(r.type != "file" or r.material is not None for r in records):
+        return
+    for filename in {r.filename for r in records}:
+        if filename not in meshes:
+            meshes[filename] = read_simple_obj(filename) if filename.lower().endswith(".obj") else None
+        if meshes[filename] is None:
+            return
+    link_meshes = {r.filename: meshes[r.filename] for r in records}
+    link_builder.build_render_component = lambda: _render_link_component(link_builder, link_meshes)
 
 
 def _set_joint(link_builder, joint: Joint, friction: float) -> None:
@@ -137,7 +174,7 @@ def build_articulation(scene, desc: ObjectDescription, density: float, material,
     builder = scene.create_articulation_builder()
     if initial_pose is not None:
         builder.initial_pose = initial_pose
-    link_builders = {}
+    link_builders, meshes = {}, {}
     for link in desc.links:  # topological order: parents first
         joint = desc.parent_joint(link.name)
         lb = builder.create_link_builder(link_builders[joint.parent] if joint else None)
@@ -149,7 +186,8 @@ def build_articulation(scene, desc: ObjectDescription, density: float, material,
                 _add_visual(lb, v.geometry, sapien.Pose(v.origin), v.name)
         for c in link.collisions:
             _add_collision(lb, c.geometry, sapien.Pose(c.origin), material, density)
-        _use_point_hulls(lb)
+        _use_array_visuals(lb, meshes)  # first: it reads the files the hulls then reuse
+        _use_point_hulls(lb, meshes)
         if joint is None:
             lb.set_joint_properties("fixed" if fix_root else "undefined", [], sapien.Pose(), sapien.Pose())
         else:

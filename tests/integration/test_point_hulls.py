@@ -27,7 +27,7 @@ def _physics_summary(world: CabinetWorld) -> np.ndarray:
 def test_point_hulls_match_file_hulls_bit_for_bit(family, tmp_path, monkeypatch):
     desc = load_partnet_mobility(generate_object(GeneratorConfig(family=family), 3, tmp_path))
     fast = _physics_summary(CabinetWorld(desc))
-    monkeypatch.setattr(articulation, "_use_point_hulls", lambda link_builder: None)
+    monkeypatch.setattr(articulation, "_use_point_hulls", lambda link_builder, *meshes: None)
     slow = _physics_summary(CabinetWorld(desc))
     np.testing.assert_array_equal(fast, slow)
 
