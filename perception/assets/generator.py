@@ -17,9 +17,9 @@ from xml.etree import ElementTree as ET
 
 import numpy as np
 import trimesh
-from trimesh.visual.material import SimpleMaterial
 
 from perception.assets.layout import CabinetLayout, Compartment, GeneratorConfig, sample_layout
+from perception.assets.obj_writer import TriMesh, mtl_bytes, obj_text
 
 BASE_RPY = "1.570796326794897 0 -1.570796326794897"
 GAP = 0.003  # between a moving front and its opening, metres
@@ -27,16 +27,31 @@ CLEARANCE = 0.005  # between a drawer box and its compartment, metres
 HINGE_AXES = {"left": (0, -1, 0), "right": (0, 1, 0), "top": (-1, 0, 0), "bottom": (1, 0, 0)}
 
 
-def _box(lo: tuple[float, float, float], hi: tuple[float, float, float]) -> trimesh.Trimesh:
+# trimesh.creation.box's unit cube; _box repeats its arithmetic so the vertices are the same floats.
+_CUBE = trimesh.creation._data["box"]
+_CUBE_VERTICES = np.array(_CUBE["vertices"], dtype=np.float64)
+_CUBE_FACES = np.array(_CUBE["faces"], dtype=np.int64)
+_CUBE_NORMALS = np.array(_CUBE["face_normals"], dtype=np.float64)
+
+
+def _box(lo: tuple[float, float, float], hi: tuple[float, float, float]) -> TriMesh:
+    """The axis-aligned box from ``lo`` to ``hi``: ``trimesh.creation.box(extents, translation)`` as arrays."""
     lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    return trimesh.creation.box(extents=hi - lo, transform=trimesh.transformations.translation_matrix((lo + hi) / 2))
+    vertices = (_CUBE_VERTICES - 0.5) * (hi - lo)
+    vertices = trimesh.transformations.transform_points(
+        vertices, trimesh.transformations.translation_matrix((lo + hi) / 2))
+    return TriMesh(vertices, _CUBE_FACES, _CUBE_NORMALS)
+
+
+def _arrays(mesh: trimesh.Trimesh) -> TriMesh:
+    return TriMesh(np.asarray(mesh.vertices), np.asarray(mesh.faces), np.asarray(mesh.face_normals))
 
 
 def _cylinder(radius: float, p0: np.ndarray, p1: np.ndarray) -> trimesh.Trimesh:
     return trimesh.creation.cylinder(radius=radius, segment=np.stack([p0, p1]), sections=12)
 
 
-def _handle_mesh(comp: Compartment, front: tuple[float, float, float, float], z: float) -> trimesh.Trimesh | None:
+def _handle_mesh(comp: Compartment, front: tuple[float, float, float, float], z: float) -> TriMesh | None:
     """Handle on a front ``(x0, x1, y0, y1)`` whose outer face is at ``z``; None for ``none``."""
     x0, x1, y0, y1 = front
     fw, fh = x1 - x0, y1 - y0
@@ -51,11 +66,11 @@ def _handle_mesh(comp: Compartment, front: tuple[float, float, float, float], z:
         out = np.array([0.0, 0.0, 0.035])
         parts = [_cylinder(0.006, c - along + out, c + along + out)]
         parts += [_cylinder(0.005, c + s * 0.8 * along, c + s * 0.8 * along + out) for s in (-1, 1)]
-        return trimesh.util.concatenate(parts)
+        return _arrays(trimesh.util.concatenate(parts))
     if comp.handle == "knob":
         knob = trimesh.creation.icosphere(subdivisions=2, radius=0.015)
         knob.apply_translation(c + [0, 0, 0.03])
-        return trimesh.util.concatenate([knob, _cylinder(0.006, c, c + [0, 0, 0.03])])
+        return _arrays(trimesh.util.concatenate([knob, _cylinder(0.006, c, c + [0, 0, 0.03])]))
     if comp.handle == "recessed":
         # A dark pull slot; carved recesses would need non-convex parts, so it stands 2 mm proud instead.
         ext = along * 0.8 + np.array([0.012, 0.0, 0.0] if vertical else [0.0, 0.012, 0.0])
@@ -70,20 +85,17 @@ class _FolderWriter:
         self.folder, self.colors, self.count = folder, colors, 0
         (folder / "textured_objs").mkdir(parents=True)
 
-    def mesh(self, mesh: trimesh.Trimesh, color: str) -> tuple[str, int]:
+    def mesh(self, mesh: TriMesh, color: str) -> tuple[str, int]:
         part_id, self.count = self.count, self.count + 1
         name = f"original-{part_id}"
-        rgba = [int(255 * v) for v in self.colors[color]] + [255]
-        mesh.visual = trimesh.visual.TextureVisuals(material=SimpleMaterial(diffuse=rgba, name=f"material_{color}"))
-        text, extra = trimesh.exchange.obj.export_obj(mesh, include_normals=True, include_texture=True,
-                                                      return_texture=True, mtl_name=f"{name}.mtl", header=None)
-        (self.folder / "textured_objs" / f"{name}.obj").write_text(text)
-        for fname, data in extra.items():
-            (self.folder / "textured_objs" / fname).write_bytes(data)
+        rgba = tuple(int(255 * v) for v in self.colors[color]) + (255,)
+        material = f"material_{color}"
+        (self.folder / "textured_objs" / f"{name}.obj").write_text(obj_text(mesh, f"{name}.mtl", material))
+        (self.folder / "textured_objs" / f"{name}.mtl").write_bytes(mtl_bytes(material, rgba))
         return f"textured_objs/{name}.obj", part_id
 
 
-def _body_parts(lay: CabinetLayout) -> list[tuple[str, trimesh.Trimesh]]:
+def _body_parts(lay: CabinetLayout) -> list[tuple[str, TriMesh]]:
     w, h, d, t = lay.width / 2, lay.height / 2, lay.depth / 2, lay.wall
     parts = [
         ("vertical_side_panel", _box((-w, -h, -d), (-w + t, h, d))),
@@ -101,13 +113,13 @@ def _body_parts(lay: CabinetLayout) -> list[tuple[str, trimesh.Trimesh]]:
     return parts
 
 
-def _moving_parts(lay: CabinetLayout, comp: Compartment) -> tuple[list[tuple[str, trimesh.Trimesh, str]], np.ndarray, tuple]:
+def _moving_parts(lay: CabinetLayout, comp: Compartment) -> tuple[list[tuple[str, TriMesh, str]], np.ndarray, tuple]:
     """(parts as (name, mesh, colour)), joint origin (3,), axis (3,) for one drawer or door."""
     x0, x1, y0, y1 = comp.box
     d, t = lay.depth / 2, lay.wall
     front = (x0 + GAP, x1 - GAP, y0 + GAP, y1 - GAP)
     slab = _box((front[0], front[2], d - t), (front[1], front[3], d))
-    parts: list[tuple[str, trimesh.Trimesh, str]] = []
+    parts: list[tuple[str, TriMesh, str]] = []
     if comp.kind == "drawer":
         parts.append(("drawer_front", slab, "front"))
         bt, c = min(t, 0.012), CLEARANCE

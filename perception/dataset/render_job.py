@@ -59,18 +59,26 @@ class RenderJob:
         return dataclasses.asdict(self)
 
 
+def _frame_arrays(n: int, h: int, w: int) -> dict[str, np.ndarray]:
+    return {"rgb": np.empty((n, h, w, 3), np.uint8), "depth": np.empty((n, h, w), np.float32),
+            "mask": np.empty((n, h, w), np.int16), "intrinsics": np.empty((n, 3, 3)),
+            "extrinsics": np.empty((n, 4, 4))}
+
+
 def render_object(world: CabinetWorld, camera: HeadCamera, job: RenderJob, rng: np.random.Generator,
-                  first_image_id: int, on_frame: Callable[[], None] = lambda: None) -> tuple[dict, list[dict]]:
-    """Render ``job.configs x job.views`` frames of the object in ``world``; returns arrays and frame records."""
+                  first_image_id: int, on_frame: Callable[[], None] = lambda: None,
+                  out: dict[str, np.ndarray] | None = None) -> tuple[dict, list[dict]]:
+    """Render ``job.configs x job.views`` frames of the object in ``world``; returns arrays and frame records.
+
+    ``out``, if given, holds the arrays to fill (``job.configs * job.views`` frames each, e.g. views into a
+    whole shard's arrays, so the shard needs no concatenation)."""
     desc = world.desc
     lut = link_index_lut(desc, world.segmentation_ids())
     world.set_joint_positions(world.lower)
     bounds = object_bounds(world)  # closed-state bounds: views do not zoom out when a door opens
     n = job.configs * job.views
     h, w = job.camera.height, job.camera.width
-    arrays = {"rgb": np.empty((n, h, w, 3), np.uint8), "depth": np.empty((n, h, w), np.float32),
-              "mask": np.empty((n, h, w), np.int16), "intrinsics": np.empty((n, 3, 3)),
-              "extrinsics": np.empty((n, 4, 4))}
+    arrays = _frame_arrays(n, h, w) if out is None else out
     records, k = [], 0
     for _ in range(job.configs):
         q = world.sample_joint_positions(rng, job.open_probability)
@@ -104,21 +112,22 @@ def render_shard(job: RenderJob, shard: int, out_dir: Path, on_frame: Callable[[
     """Render and atomically write shard ``shard`` of ``job`` under ``out_dir``; returns its folder."""
     streams = np.random.SeedSequence(job.seed).spawn(job.num_objects)
     frames_per_object = job.configs * job.views
-    parts, records, names = [], [], []
-    for i in job.shard_objects(shard):
+    objects = job.shard_objects(shard)
+    h, w = job.camera.height, job.camera.width
+    if objects:
+        arrays = _frame_arrays(len(objects) * frames_per_object, h, w)
+    else:  # an empty shard keeps the float64 zero-length arrays it always had
+        arrays = {k: np.zeros((0, *v.shape[1:])) for k, v in _frame_arrays(0, h, w).items()}
+    records, names = [], []
+    for j, i in enumerate(objects):
         desc = load_partnet_mobility(job.object_folder(i, Path(out_dir) / "objects"))
         world = CabinetWorld(desc, job.scene)
         camera = HeadCamera(world.scene, job.camera)
-        arrays, recs = render_object(world, camera, job, np.random.default_rng(streams[i]), i * frames_per_object,
-                                     on_frame)
-        parts.append(arrays)
+        rows = slice(j * frames_per_object, (j + 1) * frames_per_object)
+        _, recs = render_object(world, camera, job, np.random.default_rng(streams[i]), i * frames_per_object,
+                                on_frame, out={k: v[rows] for k, v in arrays.items()})
         records += recs
         names.append(desc.name)
-    keys = ("rgb", "depth", "mask", "intrinsics", "extrinsics")
-    h, w = job.camera.height, job.camera.width
-    empty = {"rgb": (0, h, w, 3), "depth": (0, h, w), "mask": (0, h, w), "intrinsics": (0, 3, 3),
-             "extrinsics": (0, 4, 4)}
-    arrays = {k: np.concatenate([p[k] for p in parts]) if parts else np.zeros(empty[k]) for k in keys}
     arrays["image_id"] = np.array([r["image_id"] for r in records], dtype=np.int64)
     image_names = [f"shards/shard_{shard:05d}/frames.npz#rgb[{k}]" for k in range(len(records))]
     coco = coco_document(records, arrays["mask"], image_names)

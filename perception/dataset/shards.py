@@ -10,6 +10,7 @@ import hashlib
 import json
 import os
 import shutil
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -39,7 +40,7 @@ def write_shard(out_dir: Path, index: int, arrays: dict[str, np.ndarray], docume
     tmp = final.with_name(f".{final.name}.tmp-{os.getpid()}")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir(parents=True)
-    np.savez(tmp / "frames.npz", **arrays)
+    write_npz(tmp / "frames.npz", arrays)
     for name, doc in documents.items():
         (tmp / f"{name}.json").write_text(json.dumps(doc))
     if final.exists():  # a complete shard from a concurrent run: keep it, it has the same content
@@ -47,6 +48,21 @@ def write_shard(out_dir: Path, index: int, arrays: dict[str, np.ndarray], docume
         return final
     os.replace(tmp, final)
     return final
+
+
+def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """``np.savez(path, **arrays)`` with the same zip layout (stored, zip64 entries ``<key>.npy``), but each
+    C-contiguous array's buffer goes to the zip as it is, where ``np.lib.format.write_array`` copies it
+    into a bytes object first."""
+    with zipfile.ZipFile(path, mode="w", compression=zipfile.ZIP_STORED, allowZip64=True) as zipf:
+        for key, value in arrays.items():
+            value = np.asanyarray(value)
+            with zipf.open(key + ".npy", "w", force_zip64=True) as fid:
+                if value.flags.c_contiguous and not value.dtype.hasobject and value.size:
+                    np.lib.format.write_array_header_1_0(fid, np.lib.format.header_data_from_array_1_0(value))
+                    fid.write(memoryview(value).cast("B"))
+                else:
+                    np.lib.format.write_array(fid, value)
 
 
 def remove_stale(out_dir: Path, index: int) -> list[Path]:
