@@ -98,3 +98,11 @@ def test_every_stage_config_composes(stage):
     with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
         cfg = compose(stage, return_hydra_config=True)
     assert cfg.hydra.job.chdir is False
+
+
+@pytest.mark.parametrize("model", sorted(options("model")))
+def test_every_model_option_composes_for_detector_training(model):
+    importlib.import_module("pipeline.train_detector")
+    with initialize_config_dir(config_dir=str(CONF), version_base="1.3"):
+        cfg = compose("train_detector", overrides=[f"model={model}"])
+    assert cfg.model

@@ -1,0 +1,151 @@
+"""Train the actionability U-Net with per-pixel binary cross-entropy on collected pull labels.
+
+Supervision per frame and primitive: the simulated pixels with their labels (weight 1), and every pixel
+off a movable link (fixed links, background) as a free negative with weight ``negative_weight`` (a pull
+there fails by the label's first rule). Seeded and resumable as the detector's trainer: the batch order
+is a pure function of the step, torch's global generator runs inside ``fork_rng`` and is checkpointed.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch.utils.tensorboard import SummaryWriter
+from tqdm import tqdm
+
+from perception.affordance.model import ActionabilityUNet, UNetConfig
+from perception.detector.checkpoint import CheckpointError, checkpoint_path, latest_checkpoint, save_atomic
+from perception.detector.dataset import DatasetError, read_manifest
+from perception.detector.train import batch_indices
+
+
+@dataclass(frozen=True)
+class AffordanceTrainConfig:
+    steps: int = 1500
+    """Optimizer steps."""
+    batch_size: int = 16
+    lr: float = 2.0e-3
+    """AdamW learning rate (constant)."""
+    weight_decay: float = 1.0e-4
+    negative_weight: float = 0.05
+    """Weight of the free negatives (pixels off movable links)."""
+    positive_weight: float = 3.0
+    """Extra weight of successful pulls (successes are the minority)."""
+    checkpoint_every: int = 250
+    log_every: int = 25
+    seed: int = 0
+
+
+class InteractionDataset:
+    """Frames and labels of an interaction dataset (``perception.affordance.collect``), in memory."""
+
+    def __init__(self, root: str | Path, image_size: int):
+        self.root = Path(root)
+        self.manifest = read_manifest(self.root)
+        parts = {k: [] for k in ("rgb", "depth", "mask", "movable", "frame", "pixel", "primitive", "success")}
+        offset = 0
+        self.frames: list[dict] = []
+        for shard in self.manifest["shards"]:
+            folder = self.root / shard["path"]
+            with np.load(folder / "frames.npz") as data:
+                for k in parts:
+                    parts[k].append(data[k] + (offset if k == "frame" else 0))
+            self.frames += json.loads((folder / "frames.json").read_text())["frames"]
+            offset = len(self.frames)
+        for k, v in parts.items():
+            setattr(self, k, np.concatenate(v))
+        if self.rgb.shape[1:3] != (image_size, image_size):
+            raise DatasetError(f"dataset={self.root}: images are {self.rgb.shape[1]}x{self.rgb.shape[2]}, the "
+                               f"affordance model expects {image_size}x{image_size} (model.image_size)")
+
+    def __len__(self) -> int:
+        return len(self.rgb)
+
+    def image(self, i: int) -> torch.Tensor:
+        """(4, H, W) float32: RGB in [0, 1], depth in metres."""
+        rgb = torch.from_numpy(self.rgb[i]).permute(2, 0, 1).float() / 255.0
+        return torch.cat([rgb, torch.from_numpy(self.depth[i]).float()[None]])
+
+    def labels(self, i: int, negative_weight: float, positive_weight: float) -> tuple[torch.Tensor, torch.Tensor]:
+        """(2, H, W) targets and weights of frame ``i``."""
+        h, w = self.mask.shape[1:]
+        target = torch.zeros(2, h, w)
+        weight = torch.from_numpy(~self.movable[i]).float().expand(2, h, w).clone() * negative_weight
+        sel = self.frame == i
+        for (r, c), p, s in zip(self.pixel[sel], self.primitive[sel], self.success[sel]):
+            target[p, r, c] = float(s)
+            weight[p, r, c] = positive_weight if s else 1.0
+        return target, weight
+
+
+def train_affordance(dataset_dir: str | Path, out_dir: str | Path, model_cfg: UNetConfig = UNetConfig(),
+                     cfg: AffordanceTrainConfig = AffordanceTrainConfig(), device: str = "cpu",
+                     progress: bool = True) -> dict:
+    """Train (or resume) up to ``cfg.steps``; returns ``{"step", "losses", "seconds", "checkpoint"}``."""
+    out_dir = Path(out_dir)
+    data = InteractionDataset(dataset_dir, model_cfg.image_size)
+    schedule = {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("checkpoint_every", "log_every")}
+    identity = {"train": schedule, "dataset_hash": data.manifest["config_hash"]}
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(cfg.seed)
+        model = ActionabilityUNet(model_cfg).to(device).train()
+        optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+        start, last = 0, latest_checkpoint(out_dir)
+        if last is not None:
+            ckpt = torch.load(last, map_location=device, weights_only=False)
+            if ckpt.get("model_config") != model_cfg.as_dict() or ckpt.get("identity") != identity:
+                raise CheckpointError(f"{last}: written for another model/training config or dataset; use another out_dir")
+            model.load_state_dict(ckpt["model"])
+            optimizer.load_state_dict(ckpt["optimizer"])
+            torch.set_rng_state(ckpt["torch_rng"])
+            start = ckpt["step"]
+        writer = SummaryWriter(str(out_dir / "tensorboard"), purge_step=start)
+        losses, t0 = {}, time.perf_counter()
+        for step in tqdm(range(start, cfg.steps), initial=start, total=cfg.steps, desc="train affordance",
+                         disable=not progress):
+            idx = batch_indices(cfg.seed, step, len(data), cfg.batch_size)
+            images = torch.stack([data.image(int(i)) for i in idx]).to(device)
+            tw = [data.labels(int(i), cfg.negative_weight, cfg.positive_weight) for i in idx]
+            target = torch.stack([t for t, _ in tw]).to(device)
+            weight = torch.stack([w for _, w in tw]).to(device)
+            logits = model(images)
+            loss = (F.binary_cross_entropy_with_logits(logits, target, reduction="none") * weight).sum() / weight.sum()
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            optimizer.step()
+            done = step + 1
+            losses[done] = float(loss.item())
+            if done % cfg.log_every == 0 or done == cfg.steps:
+                writer.add_scalar("loss/bce", losses[done], done)
+                writer.add_scalar("lr", optimizer.param_groups[0]["lr"], done)
+            if done % cfg.checkpoint_every == 0 or done == cfg.steps:
+                last = save_atomic({"model": model.state_dict(), "optimizer": optimizer.state_dict(),
+                                    "torch_rng": torch.get_rng_state(), "step": done,
+                                    "model_config": model_cfg.as_dict(), "identity": identity},
+                                   checkpoint_path(out_dir, done))
+        writer.close()
+    return {"step": max([start, *losses]), "losses": losses, "seconds": time.perf_counter() - t0,
+            "checkpoint": str(last) if last else None}
+
+
+def load_affordance(path: str | Path, expected: UNetConfig | None = None, device: str = "cpu") -> ActionabilityUNet:
+    """The U-Net of a checkpoint in eval mode; with ``expected`` the checkpoint must match that config."""
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"checkpoint={path}: no such file")
+    ckpt = torch.load(path, map_location=device, weights_only=False)
+    saved = ckpt.get("model_config") if isinstance(ckpt, dict) else None
+    if saved is None or set(saved) != set(UNetConfig.__dataclass_fields__):
+        raise CheckpointError(f"{path}: not an affordance checkpoint (model_config {saved})")
+    if expected is not None and saved != expected.as_dict():
+        diff = [f"model.{k}: checkpoint {saved[k]!r}, requested {v!r}" for k, v in expected.as_dict().items() if saved[k] != v]
+        raise CheckpointError(f"{path} was written for another model config: " + "; ".join(diff))
+    model = ActionabilityUNet(UNetConfig(**saved)).to(device)
+    model.load_state_dict(ckpt["model"])
+    return model.eval()

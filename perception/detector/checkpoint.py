@@ -1,0 +1,81 @@
+"""Atomic detector checkpoints that remember the model config they belong to."""
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+import torch
+
+from perception.detector.config import DetectorConfig
+from perception.detector.model import PartDetector
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that does not fit the requested model (the message names the differing fields)."""
+
+
+def save_atomic(obj: dict, path: Path) -> Path:
+    """``torch.save`` to a temporary name, then rename (a kill leaves the old file or the new one)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    torch.save(obj, tmp)
+    os.replace(tmp, path)
+    return path
+
+
+def checkpoint_path(out_dir: Path, step: int) -> Path:
+    return Path(out_dir) / "checkpoints" / f"step_{step:07d}.pt"
+
+
+def latest_checkpoint(out_dir: Path) -> Path | None:
+    """The checkpoint with the highest step under ``out_dir/checkpoints``, or None."""
+    folder = Path(out_dir) / "checkpoints"
+    found = sorted(folder.glob("step_*.pt")) if folder.is_dir() else []
+    return found[-1] if found else None
+
+
+def step_of(path: Path) -> int:
+    match = re.fullmatch(r"step_(\d+)\.pt", Path(path).name)
+    if not match:
+        raise CheckpointError(f"{path}: not a detector checkpoint name (step_XXXXXXX.pt)")
+    return int(match.group(1))
+
+
+def check_model_config(saved: dict, expected: DetectorConfig, path: Path) -> None:
+    """Raise ``CheckpointError`` naming each field where ``saved`` differs from ``expected``."""
+    want = expected.as_dict()
+    diff = [f"model.{k}: checkpoint {saved.get(k)!r}, requested {v!r}" for k, v in want.items() if saved.get(k) != v]
+    diff += [f"model.{k}: checkpoint {saved[k]!r}, requested (none)" for k in saved if k not in want]
+    if diff:
+        raise CheckpointError(f"{path} was written for another model config: " + "; ".join(diff))
+
+
+def load_checkpoint(path: str | Path, expected: DetectorConfig | None = None, device: str = "cpu") -> dict:
+    """The checkpoint dict (``model``, ``optimizer``, ``step``, ``model_config`` ...); with ``expected``, it
+    must have been written for exactly that model config."""
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(f"checkpoint={path}: no such file")
+    try:
+        ckpt = torch.load(path, map_location=device, weights_only=False)
+    except Exception as e:  # noqa: BLE001 - torch raises many types for a bad file
+        raise CheckpointError(f"{path}: not a readable torch checkpoint ({type(e).__name__}: {e})") from e
+    if not isinstance(ckpt, dict) or "model_config" not in ckpt or "model" not in ckpt:
+        raise CheckpointError(f"{path}: not a detector checkpoint (no model_config / model entries)")
+    if expected is not None:
+        check_model_config(ckpt["model_config"], expected, path)
+    return ckpt
+
+
+def load_detector(path: str | Path, expected: DetectorConfig | None = None, device: str = "cpu") -> PartDetector:
+    """A ``PartDetector`` in eval mode with the checkpoint's weights (and the checkpoint's config)."""
+    ckpt = load_checkpoint(path, expected, device)
+    saved = ckpt["model_config"]
+    known = set(DetectorConfig.__dataclass_fields__)
+    if set(saved) - known:
+        raise CheckpointError(f"{path}: unknown model config fields {sorted(set(saved) - known)}")
+    model = PartDetector(DetectorConfig(**saved)).to(device)
+    model.load_state_dict(ckpt["model"])
+    return model.eval()

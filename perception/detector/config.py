@@ -1,0 +1,101 @@
+"""Frozen configs of the detector: the model, its training, and the belief-time noise model.
+
+These dataclasses are the single place the defaults live; ``pipeline/train_detector.py`` derives its
+Hydra schemas from them.
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+MOTION_TYPES = ("prismatic", "revolute", "fixed")
+"""Motion-type classes of the motion head (URDF ``continuous`` counts as revolute)."""
+
+
+@dataclass(frozen=True)
+class DetectorConfig:
+    """Architecture of the detector (a checkpoint only loads into the same config)."""
+
+    backbone: str = "resnet18"
+    """torchvision ResNet name for the FPN backbone (resnet18 / resnet34 / resnet50), trained from scratch."""
+    norm: str = "group"
+    """Backbone normalisation: group (GroupNorm, 32 groups; stable at batch 2-8 from scratch) or batch."""
+    image_size: int = 128
+    """Square input size, pixels; images of another size are refused (no silent resize)."""
+    in_channels: int = 3
+    """3: RGB; 4: RGB + depth (metres, scaled by ``depth_scale``)."""
+    depth_scale: float = 0.5
+    """Depth is multiplied by this before normalisation (metres -> about unit range)."""
+    num_classes: int = 3
+    """Part categories (drawer, door, lid), background excluded."""
+    fpn_channels: int = 128
+    """FPN width (torchvision's default is 256)."""
+    box_head_dim: int = 256
+    """Width of the box head's two fully connected layers (torchvision: 1024)."""
+    mask_head_channels: int = 128
+    """Channels of the mask head's four convolutions (torchvision: 256)."""
+    anchor_scale: float = 8.0
+    """Smallest anchor side at P2, pixels; P3..P6 double it."""
+    rpn_batch_size: int = 128
+    """Anchors sampled per image for the RPN loss."""
+    box_batch_size: int = 128
+    """Proposals sampled per image for the box/mask losses."""
+    detections_per_image: int = 20
+    """Maximum detections kept per image."""
+    score_threshold: float = 0.05
+    """Minimum class score of a detection."""
+    motion_hidden: int = 256
+    """Width of the motion head's two fully connected layers."""
+    motion_jitter: int = 2
+    """Jittered copies of each ground-truth box the motion head also trains on (robust to detection boxes)."""
+
+    def as_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Optimisation of the detector (AdamW, linear warm-up then cosine decay)."""
+
+    steps: int = 2400
+    """Optimizer steps."""
+    batch_size: int = 4
+    """Images per step."""
+    lr: float = 6.0e-4
+    """Peak learning rate."""
+    weight_decay: float = 1.0e-4
+    """AdamW weight decay."""
+    warmup_steps: int = 100
+    """Linear warm-up steps."""
+    grad_clip: float = 10.0
+    """Gradient norm clip (0 disables)."""
+    motion_weight: float = 1.0
+    """Weight of the motion-head losses against the Mask R-CNN losses."""
+    checkpoint_every: int = 250
+    """Steps between checkpoints (the last step always writes one)."""
+    log_every: int = 20
+    """Steps between TensorBoard scalar logs."""
+    image_every: int = 200
+    """Steps between TensorBoard sample-prediction images (0 disables)."""
+    min_pixels: int = 16
+    """Parts with fewer visible pixels are not targets."""
+    seed: int = 0
+    """Seeds weight init, batch order and the sampling inside Mask R-CNN."""
+
+
+@dataclass(frozen=True)
+class NoiseConfig:
+    """Noise added when sampling beliefs from the (confidently wrong) detector, as the paper does."""
+
+    image_std: float = 0.02
+    """Gaussian noise added to input pixels (images in [0, 1])."""
+    class_temperature: float = 2.0
+    """Motion types are sampled from softmax(logits / temperature)."""
+    class_epsilon: float = 0.05
+    """...mixed with a uniform distribution with this weight."""
+    axis_std_deg: float = 5.0
+    """Std of the random rotation applied to each predicted axis, degrees."""
+    origin_std: float = 0.03
+    """Std of the Gaussian noise added to each predicted origin, metres (camera frame)."""
+    score_threshold: float = 0.5
+    """Detections below this score are dropped from a sample."""

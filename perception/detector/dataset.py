@@ -1,0 +1,146 @@
+"""The render stage's shards as detector samples (images, Mask R-CNN targets, motion targets).
+
+A dataset directory holds ``manifest.json`` and ``shards/shard_XXXXX/{frames.npz, annotations.json}``
+(``perception.dataset``). Per part (a movable link with at least ``min_pixels`` visible pixels):
+``boxes`` (N, 4) xyxy pixels, ``labels`` (N,) category + 1, ``masks`` (N, H, W) uint8,
+``motion_type`` (N,) index into ``MOTION_TYPES``, ``axis`` (N, 3) unit, camera frame,
+``origin`` (N, 3) camera frame, metres: the point of the joint axis line closest to the part's visible
+centroid (any point of the line is a valid origin; this one is canonical and near the part).
+Per image: ``intrinsics`` (3, 3) and ``diagonal``, the world-AABB diagonal of the object's visible points
+(metres; OPD's origin threshold is a fraction of it).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from perception.dataset.annotate import CATEGORIES
+from perception.detector.config import MOTION_TYPES
+
+_TYPE_INDEX = {"prismatic": 0, "revolute": 1, "continuous": 1, "fixed": 2}
+
+
+class DatasetError(ValueError):
+    """A dataset directory that is not a render-stage dataset (the message names the path)."""
+
+
+def read_manifest(root: Path) -> dict:
+    """``manifest.json`` of ``root``, or ``DatasetError`` saying what is missing."""
+    root = Path(root)
+    path = root / "manifest.json"
+    if not root.is_dir():
+        raise DatasetError(f"dataset={root}: no such directory (render one with `python -m pipeline.render`)")
+    if not path.is_file():
+        raise DatasetError(f"dataset={root}: no manifest.json there; expected a `python -m pipeline.render` "
+                           "output directory (manifest.json + shards/)")
+    manifest = json.loads(path.read_text())
+    if not manifest.get("shards"):
+        raise DatasetError(f"{path}: lists no complete shard; rerun the render stage to finish it")
+    return manifest
+
+
+def back_project(depth: np.ndarray, rows: np.ndarray, cols: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """(N, 3) OpenCV-camera points of pixels (rows, cols) with ``depth`` (H, W) metres (as ``Frame``)."""
+    z = depth[rows, cols]
+    return np.stack([(cols + 0.5 - k[0, 2]) * z / k[0, 0], (rows + 0.5 - k[1, 2]) * z / k[1, 1], z], axis=1)
+
+
+def closest_point_on_line(origin: np.ndarray, axis: np.ndarray, point: np.ndarray) -> np.ndarray:
+    """(3,) point of the line ``origin + t * axis`` closest to ``point``."""
+    axis = axis / np.linalg.norm(axis)
+    return origin + ((point - origin) @ axis) * axis
+
+
+@dataclass
+class Sample:
+    image: torch.Tensor
+    """(C, H, W) float32: RGB in [0, 1], then depth * depth_scale when C == 4."""
+    target: dict
+    """Mask R-CNN + motion targets (module docstring)."""
+    image_id: int
+    object: str
+
+
+class ShardDataset(torch.utils.data.Dataset):
+    """Every frame of a render-stage dataset, held in memory (128 px: ~150 kB a frame)."""
+
+    def __init__(self, root: str | Path, image_size: int, in_channels: int = 3, depth_scale: float = 0.5,
+                 min_pixels: int = 16):
+        self.root = Path(root)
+        self.manifest = read_manifest(self.root)
+        self.in_channels, self.depth_scale, self.min_pixels = in_channels, depth_scale, min_pixels
+        rgb, depth, mask, frames = [], [], [], []
+        for shard in self.manifest["shards"]:
+            folder = self.root / shard["path"]
+            with np.load(folder / "frames.npz") as data:
+                rgb.append(data["rgb"])
+                depth.append(data["depth"])
+                mask.append(data["mask"])
+            frames += json.loads((folder / "annotations.json").read_text())["frames"]
+        self.rgb, self.depth, self.mask = np.concatenate(rgb), np.concatenate(depth), np.concatenate(mask)
+        self.frames = frames
+        h, w = self.rgb.shape[1:3]
+        if (h, w) != (image_size, image_size):
+            raise DatasetError(f"dataset={self.root}: images are {h}x{w}, the model expects "
+                               f"{image_size}x{image_size} (model.image_size); render with camera.width="
+                               f"{image_size} camera.height={image_size} or pick a matching model")
+
+    def __len__(self) -> int:
+        return len(self.frames)
+
+    def image(self, i: int) -> torch.Tensor:
+        img = torch.from_numpy(self.rgb[i]).permute(2, 0, 1).float() / 255.0
+        if self.in_channels == 4:
+            img = torch.cat([img, torch.from_numpy(self.depth[i])[None] * self.depth_scale])
+        return img
+
+    def target(self, i: int) -> dict:
+        frame, mask, depth = self.frames[i], self.mask[i], self.depth[i]
+        k = np.asarray(frame["intrinsics"], dtype=np.float64)
+        ext = np.asarray(frame["extrinsics"])
+        rows, cols = np.nonzero(mask >= 0)
+        diagonal = 0.0
+        if len(rows):
+            pts = back_project(depth, rows, cols, k)
+            world = (pts - ext[:3, 3]) @ ext[:3, :3]  # camera -> world: R^T (p - t)
+            diagonal = float(np.linalg.norm(world.max(0) - world.min(0)))
+        boxes, labels, masks, types, axes, origins = [], [], [], [], [], []
+        for ann in frame["links"]:
+            part = mask == ann["link_index"]
+            if part.sum() < self.min_pixels:
+                continue
+            r, c = np.nonzero(part)
+            centroid = back_project(depth, r, c, k).mean(0)
+            axis = np.asarray(ann["axis_camera"])
+            boxes.append([c.min(), r.min(), c.max() + 1, r.max() + 1])
+            labels.append(CATEGORIES.index(ann["category"]) + 1)
+            masks.append(part)
+            types.append(_TYPE_INDEX[ann["joint_type"]])
+            axes.append(axis / np.linalg.norm(axis))
+            origins.append(closest_point_on_line(np.asarray(ann["origin_camera"]), axis, centroid))
+        h, w = mask.shape
+        return {
+            "boxes": torch.tensor(np.array(boxes, dtype=np.float32).reshape(-1, 4)),
+            "labels": torch.tensor(labels, dtype=torch.int64),
+            "masks": torch.from_numpy(np.array(masks, dtype=np.uint8).reshape(-1, h, w)),
+            "motion_type": torch.tensor(types, dtype=torch.int64),
+            "axis": torch.tensor(np.array(axes, dtype=np.float32).reshape(-1, 3)),
+            "origin": torch.tensor(np.array(origins, dtype=np.float32).reshape(-1, 3)),
+            "intrinsics": torch.tensor(k, dtype=torch.float32),
+            "diagonal": torch.tensor(diagonal, dtype=torch.float32),
+        }
+
+    def __getitem__(self, i: int) -> Sample:
+        return Sample(self.image(i), self.target(i), int(self.frames[i]["image_id"]), self.frames[i]["object"])
+
+
+def collate(samples: list[Sample]) -> tuple[torch.Tensor, list[dict]]:
+    """(B, C, H, W) images and the list of targets."""
+    return torch.stack([s.image for s in samples]), [s.target for s in samples]
+
+
+assert len(MOTION_TYPES) == 3 and MOTION_TYPES[_TYPE_INDEX["fixed"]] == "fixed"

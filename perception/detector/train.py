@@ -1,0 +1,131 @@
+"""Seeded, resumable detector training: AdamW, warm-up + cosine, checkpoints, TensorBoard, tqdm.
+
+Randomness: weight init, Mask R-CNN's proposal sampling and the motion head's box jitter use torch's
+global generator, so training runs inside ``torch.random.fork_rng`` seeded from ``TrainConfig.seed`` and
+the generator state is saved in every checkpoint (the caller's global state is left untouched). The batch
+order is a per-epoch permutation from ``numpy.random.default_rng([seed, epoch])``, a pure function of
+the step, so a resumed run draws the same batches as an uninterrupted one.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch.utils.tensorboard import SummaryWriter
+from torchvision.utils import draw_segmentation_masks
+from tqdm import tqdm
+
+from perception.detector.checkpoint import (CheckpointError, checkpoint_path, latest_checkpoint, load_checkpoint,
+                                            save_atomic)
+from perception.detector.config import DetectorConfig, TrainConfig
+from perception.detector.dataset import ShardDataset, collate
+from perception.detector.model import PartDetector
+
+
+def batch_indices(seed: int, step: int, n: int, batch_size: int) -> np.ndarray:
+    """Frame indices of the batch at ``step``: epoch-wise permutations of ``range(n)``, wrapped."""
+    out = []
+    for p in range(step * batch_size, (step + 1) * batch_size):
+        epoch, k = divmod(p, n)
+        out.append(np.random.default_rng([seed, epoch]).permutation(n)[k])
+    return np.array(out)
+
+
+def lr_factor(step: int, cfg: TrainConfig) -> float:
+    if step < cfg.warmup_steps:
+        return (step + 1) / cfg.warmup_steps
+    t = (step - cfg.warmup_steps) / max(cfg.steps - cfg.warmup_steps, 1)
+    return 0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * min(t, 1.0)))
+
+
+def _to(device: str, targets: list[dict]) -> list[dict]:
+    return [{k: v.to(device) for k, v in t.items()} for t in targets]
+
+
+@torch.no_grad()
+def _sample_image(model: PartDetector, image: torch.Tensor, device: str) -> torch.Tensor:
+    """(3, H, W) uint8: the RGB with the detections scoring > 0.5 drawn as masks."""
+    was_training = model.training
+    model.eval()
+    det = model(image[None].to(device))[0]
+    model.train(was_training)
+    rgb = (image[:3] * 255).to(torch.uint8).cpu()
+    keep = det["scores"] > 0.5
+    masks = det["masks"][keep, 0].cpu() > 0.5
+    return draw_segmentation_masks(rgb, masks, alpha=0.5) if len(masks) else rgb
+
+
+def train_detector(dataset_dir: str | Path, out_dir: str | Path, model_cfg: DetectorConfig = DetectorConfig(),
+                   cfg: TrainConfig = TrainConfig(), device: str = "cpu", progress: bool = True) -> dict:
+    """Train (or resume from the latest checkpoint in ``out_dir``) up to ``cfg.steps``.
+
+    Returns ``{"step", "losses": {step: total loss} of the steps run in this call, "seconds", "checkpoint"}``.
+    """
+    out_dir = Path(out_dir)
+    if device.startswith("cuda") and not torch.cuda.is_available():
+        raise ValueError(f"device={device!r} but torch sees no CUDA device; use device=cpu")
+    data = ShardDataset(dataset_dir, model_cfg.image_size, model_cfg.in_channels, model_cfg.depth_scale,
+                        cfg.min_pixels)
+    # What a resumed run must share with the checkpoint (logging cadence may change between runs).
+    schedule = {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("checkpoint_every", "log_every", "image_every")}
+    identity = {"train": schedule, "dataset_hash": data.manifest["config_hash"]}
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(cfg.seed)
+        model = PartDetector(model_cfg).to(device).train()
+        optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
+        scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, lambda s: lr_factor(s, cfg))
+        start = 0
+        resume = latest_checkpoint(out_dir)
+        if resume is not None:
+            ckpt = load_checkpoint(resume, model_cfg, device)
+            if ckpt["identity"] != identity:
+                raise CheckpointError(f"{resume}: written for another training config or dataset "
+                                      f"({ckpt['identity']} vs {identity}); use another out_dir")
+            model.load_state_dict(ckpt["model"])
+            optimizer.load_state_dict(ckpt["optimizer"])
+            scheduler.load_state_dict(ckpt["scheduler"])
+            torch.set_rng_state(ckpt["torch_rng"])
+            start = ckpt["step"]
+        writer = SummaryWriter(str(out_dir / "tensorboard"), purge_step=start)
+        losses, t0, last = {}, time.perf_counter(), resume
+        bar = tqdm(range(start, cfg.steps), initial=start, total=cfg.steps, desc="train detector", disable=not progress)
+        for step in bar:
+            images, targets = collate([data[int(i)] for i in batch_indices(cfg.seed, step, len(data), cfg.batch_size)])
+            parts = model(images.to(device), _to(device, targets))
+            motion = {"loss_motion_type", "loss_axis", "loss_origin"}
+            loss = sum(v * (cfg.motion_weight if k in motion else 1.0) for k, v in parts.items())
+            if not torch.isfinite(loss):
+                raise FloatingPointError(f"step {step + 1}: loss is {loss.item()} ({ {k: v.item() for k, v in parts.items()} })")
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            if cfg.grad_clip > 0:
+                torch.nn.utils.clip_grad_norm_(model.parameters(), cfg.grad_clip)
+            optimizer.step()
+            scheduler.step()
+            done = step + 1
+            losses[done] = float(loss.item())
+            bar.set_postfix(loss=f"{losses[done]:.3f}")
+            if done % cfg.log_every == 0 or done == cfg.steps:
+                writer.add_scalar("loss/total", losses[done], done)
+                for k, v in parts.items():
+                    writer.add_scalar(f"loss/{k}", float(v.item()), done)
+                writer.add_scalar("lr", optimizer.param_groups[0]["lr"], done)
+            if cfg.image_every and (done % cfg.image_every == 0 or done == cfg.steps):
+                writer.add_image("predictions", _sample_image(model, data.image(0), device), done)
+            if done % cfg.checkpoint_every == 0 or done == cfg.steps:
+                last = save_atomic({"model": model.state_dict(), "optimizer": optimizer.state_dict(),
+                                    "scheduler": scheduler.state_dict(), "torch_rng": torch.get_rng_state(),
+                                    "step": done, "model_config": model_cfg.as_dict(), "identity": identity},
+                                   checkpoint_path(out_dir, done))
+        writer.close()
+    seconds = time.perf_counter() - t0
+    summary = {"step": max([start, *losses]), "losses": losses, "seconds": seconds,
+               "checkpoint": str(last) if last else None}
+    (out_dir / "train_summary.json").write_text(json.dumps(summary | {"losses": list(losses.items())[-20:]}))
+    return summary
+

@@ -1,0 +1,122 @@
+"""Collect Where2Act-style pull interactions (sharded, resumable, progress bar, interactions/s).
+
+    python -m pipeline.collect_interactions                                  # training objects (seed 0..)
+    python -m pipeline.collect_interactions object.seed=100000 num_objects=8 out_dir=data/affordance/heldout
+    python -m pipeline.collect_interactions shard=1                          # one shard of the job
+"""
+import dataclasses
+import os
+import time
+from pathlib import Path
+from typing import Any, Optional
+
+import hydra
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, OmegaConf
+from tqdm import tqdm
+
+import pipeline  # noqa: F401
+from perception.affordance.collect import InteractionJob, collect_shard, interactions_of
+from perception.affordance.interactions import PullConfig
+from perception.assets.layout import GeneratorConfig
+from perception.dataset.shards import is_complete, remove_stale, update_manifest
+from perception.world.camera import CameraConfig
+from perception.world.scene import SceneConfig
+from pipeline.train_detector import schema_of
+
+_JOB = InteractionJob()
+PullSchema = schema_of(PullConfig, "PullSchema")
+CameraSchema = schema_of(CameraConfig, "CameraSchema")
+SceneSchema = schema_of(SceneConfig, "SceneSchema")
+GeneratorSchema = schema_of(GeneratorConfig, "GeneratorSchema")
+for _s in (PullSchema, CameraSchema, SceneSchema, GeneratorSchema):
+    _s.__module__ = __name__
+
+
+@dataclasses.dataclass
+class InteractionObjectSchema:
+    name: str = MISSING
+    source: str = "generated"
+    seed: int = _JOB.object_seed
+    path: Optional[str] = None
+    density: float = SceneConfig.density
+    generator: GeneratorSchema = dataclasses.field(default_factory=GeneratorSchema)
+
+
+@dataclasses.dataclass
+class CollectSchema:
+    paths: Any = MISSING
+    object: InteractionObjectSchema = MISSING
+    camera: CameraSchema = MISSING
+    scene: SceneSchema = dataclasses.field(default_factory=SceneSchema)
+    pull: PullSchema = dataclasses.field(default_factory=PullSchema)
+    seed: int = _JOB.seed
+    num_objects: int = _JOB.num_objects
+    configs: int = _JOB.configs
+    pixels: int = _JOB.pixels
+    open_probability: float = _JOB.open_probability
+    num_shards: int = _JOB.num_shards
+    shard: Optional[int] = None
+    out_dir: str = MISSING
+
+
+ConfigStore.instance().store(name="collect_interactions_schema", node=CollectSchema)
+
+
+def _tuples(cls: type, values: dict) -> Any:
+    return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
+
+
+def job_from_cfg(cfg) -> InteractionJob:
+    c = OmegaConf.to_container(cfg, resolve=True)
+    if c["object"]["source"] != "generated":
+        raise ValueError(f"object.source={c['object']['source']!r}: interaction collection supports generated "
+                         "objects (object=mixed|drawers|doors|shelf)")
+    return InteractionJob(
+        num_objects=c["num_objects"], configs=c["configs"], pixels=c["pixels"], open_probability=c["open_probability"],
+        num_shards=c["num_shards"], seed=c["seed"], object_seed=c["object"]["seed"],
+        generator=_tuples(GeneratorConfig, c["object"]["generator"]),
+        scene=_tuples(SceneConfig, c["scene"] | {"density": c["object"]["density"]}),
+        camera=_tuples(CameraConfig, c["camera"]), pull=_tuples(PullConfig, c["pull"]))
+
+
+def run(cfg) -> dict:
+    """Collect the shards that are not complete yet, then rewrite ``manifest.json``."""
+    job = job_from_cfg(cfg)
+    out_dir = Path(cfg.out_dir)
+    shards = list(range(job.num_shards)) if cfg.shard is None else [int(cfg.shard)]
+    if any(not 0 <= s < job.num_shards for s in shards):
+        raise ValueError(f"shard={cfg.shard} is outside 0..{job.num_shards - 1} (num_shards={job.num_shards})")
+    update_manifest(out_dir, job.as_dict(), job.num_shards)
+    tmp = out_dir / f".collect_config.yaml.tmp-{os.getpid()}"
+    tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    os.replace(tmp, out_dir / "collect_config.yaml")
+    todo = [s for s in shards if not is_complete(out_dir, s)]
+    bound = sum(len(job.shard_objects(s)) for s in todo) * interactions_of(job) // max(job.num_objects, 1)
+    start, count = time.perf_counter(), [0]
+
+    with tqdm(total=bound, desc=f"collect {out_dir.name}", unit="pull") as bar:
+        def tick() -> None:
+            count[0] += 1
+            bar.update()
+        for s in todo:
+            remove_stale(out_dir, s)
+            collect_shard(job, s, out_dir, on_interaction=tick)
+    seconds = time.perf_counter() - start
+    manifest = update_manifest(out_dir, job.as_dict(), job.num_shards)
+    rate = count[0] / seconds if seconds > 0 else 0.0
+    print(f"{count[0]} interactions in {seconds:.1f} s: {rate:.1f} interactions/s (shards {todo}, skipped "
+          f"{[s for s in shards if s not in todo]}); manifest {out_dir / 'manifest.json'}")
+    return {"interactions": count[0], "seconds": seconds, "rate": rate, "manifest": manifest, "collected": todo}
+
+
+CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@hydra.main(config_path=CONF_DIR, config_name="collect_interactions", version_base="1.3")
+def main(cfg) -> None:
+    run(cfg)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,67 @@
+"""Evaluate the actionability U-Net on held-out objects: metrics.json (top5_success, random_success, pr_auc)
+and heatmap PNGs over the RGB images.
+
+    python -m pipeline.eval_affordance checkpoint=<ckpt> dataset=data/affordance/heldout
+"""
+import dataclasses
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+import hydra
+import numpy as np
+import torch
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING
+
+import pipeline  # noqa: F401
+import pipeline.eval_detector  # noqa: F401  (registers ${dirname:})
+from pipeline.train_detector import write_config
+
+
+@dataclasses.dataclass
+class EvalAffordanceSchema:
+    paths: Any = MISSING
+    checkpoint: str = MISSING
+    dataset: str = MISSING
+    out_dir: str = MISSING
+    top_k: int = 5
+    heatmap_frames: int = 4
+    seed: int = 0
+    num_threads: int = 1
+    progress: bool = True
+
+
+ConfigStore.instance().store(name="eval_affordance_schema", node=EvalAffordanceSchema)
+
+
+def run(cfg) -> dict:
+    from perception.affordance.evaluate import evaluate_affordance
+    from perception.affordance.train import load_affordance
+
+    torch.set_num_threads(int(cfg.num_threads))
+    out_dir = Path(cfg.out_dir)
+    write_config(cfg, out_dir, "eval_config.yaml")
+    model = load_affordance(cfg.checkpoint)
+    rng = np.random.default_rng(np.random.SeedSequence(cfg.seed))
+    results = evaluate_affordance(model, cfg.dataset, out_dir, rng, cfg.top_k, cfg.heatmap_frames, cfg.progress)
+    results |= {"checkpoint": str(cfg.checkpoint), "dataset": str(cfg.dataset)}
+    tmp = out_dir / f".metrics.json.tmp-{os.getpid()}"
+    tmp.write_text(json.dumps(results, indent=1))
+    os.replace(tmp, out_dir / "metrics.json")
+    print(f"top5_success={results['top5_success']:.3f} random_success={results['random_success']:.3f} "
+          f"pr_auc={results['pr_auc']:.3f}; wrote {out_dir / 'metrics.json'}")
+    return results
+
+
+CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@hydra.main(config_path=CONF_DIR, config_name="eval_affordance", version_base="1.3")
+def main(cfg) -> None:
+    run(cfg)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,118 @@
+"""Evaluate a detector checkpoint: OPD metrics (PDet, M, MA, MAO) written to ``metrics.json``.
+
+    python -m pipeline.eval_detector checkpoint=<ckpt> dataset=data/render/det_heldout
+    python -m pipeline.eval_detector checkpoint=<ckpt> dataset=<dir> real_assets=[]   # skip the real assets
+
+``dataset`` should hold objects whose seeds were not used in training (render it with another
+``object.seed``). The real PartNet-Mobility assets in ``real_assets`` (under ``paths.assets_dir``) are
+rendered by the world at the model's image size (cached and resumable under ``real_dir``), evaluated one by
+one and pooled.
+"""
+import dataclasses
+import json
+import os
+from pathlib import Path
+from typing import Any, Optional
+
+import hydra
+import torch
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, OmegaConf
+
+import pipeline  # noqa: F401
+from pipeline.train_detector import ModelSchema, model_config, write_config
+
+
+@dataclasses.dataclass
+class EvalDetectorSchema:
+    paths: Any = MISSING
+    model: Optional[ModelSchema] = None
+    checkpoint: str = MISSING
+    dataset: str = MISSING
+    out_dir: str = MISSING
+    real_assets: list = dataclasses.field(default_factory=lambda: ["40147", "41083", "24644"])
+    real_dir: str = MISSING
+    real_configs: int = 4
+    real_views: int = 4
+    real_seed: int = 2
+    min_pixels: int = 16
+    device: str = "cpu"
+    num_threads: int = 1
+    progress: bool = True
+
+
+ConfigStore.instance().store(name="eval_detector_schema", node=EvalDetectorSchema)
+if not OmegaConf.has_resolver("dirname"):
+    OmegaConf.register_new_resolver("dirname", lambda p: str(Path(str(p)).parent))
+
+
+def render_real(asset: Path, out_dir: Path, image_size: int, configs: int, views: int, seed: int) -> Path:
+    """Render one real folder through the render job (skipped when its shard is already complete)."""
+    from perception.dataset.render_job import RenderJob, render_shard
+    from perception.dataset.shards import is_complete, update_manifest
+    from perception.world.camera import CameraConfig
+    from perception.world.scene import SceneConfig
+
+    if not (asset / "mobility.urdf").is_file():
+        raise FileNotFoundError(f"real asset {asset}: no mobility.urdf (set STRUG_ASSETS or real_assets=[])")
+    job = RenderJob(num_objects=1, configs=configs, views=views, num_shards=1, seed=seed, generator=None,
+                    folder=str(asset.resolve()), scene=SceneConfig(density=100.0),
+                    camera=CameraConfig(width=image_size, height=image_size))
+    update_manifest(out_dir, job.as_dict(), 1)
+    if not is_complete(out_dir, 0):
+        render_shard(job, 0, out_dir)
+    update_manifest(out_dir, job.as_dict(), 1)
+    return out_dir
+
+
+def run(cfg) -> dict:
+    """Evaluate on ``dataset`` and on each real asset; write ``out_dir/metrics.json``."""
+    from perception.detector.checkpoint import load_checkpoint, load_detector
+    from perception.detector.dataset import ShardDataset
+    from perception.detector.evaluate import collect
+    from perception.detector.metrics import opd_metrics
+
+    torch.set_num_threads(int(cfg.num_threads))
+    expected = model_config(cfg) if cfg.model is not None else None
+    model = load_detector(cfg.checkpoint, expected, cfg.device)
+    step = load_checkpoint(cfg.checkpoint, device="cpu")["step"]
+    mc = model.config
+    out_dir = Path(cfg.out_dir)
+    write_config(cfg, out_dir, "eval_config.yaml")
+
+    def dataset(path) -> ShardDataset:
+        return ShardDataset(path, mc.image_size, mc.in_channels, mc.depth_scale, cfg.min_pixels)
+
+    results = {"checkpoint": str(cfg.checkpoint), "step": step, "model": mc.as_dict(), "dataset": str(cfg.dataset)}
+    results["heldout"] = opd_metrics(*collect(model, dataset(cfg.dataset), cfg.device, progress=cfg.progress))
+    pooled_gt, pooled_pred, real = [], [], {}
+    for asset in cfg.real_assets:
+        folder = render_real(Path(cfg.paths.assets_dir) / str(asset), Path(cfg.real_dir) / f"{asset}_{mc.image_size}px",
+                             mc.image_size, cfg.real_configs, cfg.real_views, cfg.real_seed)
+        gts, preds = collect(model, dataset(folder), cfg.device, progress=cfg.progress)
+        real[str(asset)] = opd_metrics(gts, preds)
+        pooled_gt += gts
+        pooled_pred += preds
+    if real:
+        results["real"] = {"pooled": opd_metrics(pooled_gt, pooled_pred), **real}
+    tmp = out_dir / f".metrics.json.tmp-{os.getpid()}"
+    tmp.write_text(json.dumps(results, indent=1))
+    os.replace(tmp, out_dir / "metrics.json")
+    line = lambda m: " ".join(f"{k}={m[k]:.3f}" for k in ("PDet", "M", "MA", "MAO"))  # noqa: E731
+    print(f"held-out {cfg.dataset}: {line(results['heldout'])}")
+    if real:
+        print(f"real assets (pooled): {line(results['real']['pooled'])}")
+    print(f"wrote {out_dir / 'metrics.json'}")
+    return results
+
+
+CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@hydra.main(config_path=CONF_DIR, config_name="eval_detector", version_base="1.3")
+def main(cfg) -> None:
+    run(cfg)
+
+
+if __name__ == "__main__":
+    main()

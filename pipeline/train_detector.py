@@ -1,0 +1,104 @@
+"""Train the OPD-style part detector on a render-stage dataset (seeded, resumable, TensorBoard, tqdm).
+
+    python -m pipeline.train_detector dataset=data/render/det_train
+    python -m pipeline.train_detector dataset=<dir> model=rcnn_r50 device=cuda train.batch_size=16
+    tensorboard --logdir data/detector
+
+Rerunning with the same out_dir resumes from its latest checkpoint (same step, optimizer and RNG state).
+"""
+# No ``from __future__ import annotations``: Hydra/OmegaConf read the schema annotations at runtime.
+import dataclasses
+import logging
+import os
+import typing
+from pathlib import Path
+from typing import Any
+
+import hydra
+import torch
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, OmegaConf
+
+import pipeline  # noqa: F401  (registers ${repo_root:})
+from perception.detector.config import DetectorConfig, NoiseConfig, TrainConfig
+
+log = logging.getLogger(__name__)
+
+
+def schema_of(cls: type, name: str, extra: tuple = ()) -> type:
+    """A mutable Hydra schema with the fields and defaults of a library dataclass (as pipeline/render.py)."""
+    fields, hints = list(extra), typing.get_type_hints(cls)
+    for f in dataclasses.fields(cls):
+        d = f.default
+        default = (dataclasses.field(default_factory=lambda d=d: list(d)) if isinstance(d, tuple)
+                   else dataclasses.field(default=d))
+        fields.append((f.name, hints[f.name], default))
+    schema = dataclasses.make_dataclass(name, fields)
+    schema.__module__ = __name__
+    return schema
+
+
+ModelSchema = schema_of(DetectorConfig, "ModelSchema", (("name", str, dataclasses.field(default=MISSING)),))
+TrainSchema = schema_of(TrainConfig, "TrainSchema")
+NoiseSchema = schema_of(NoiseConfig, "NoiseSchema")
+
+
+@dataclasses.dataclass
+class TrainDetectorSchema:
+    paths: Any = MISSING
+    model: ModelSchema = MISSING
+    train: TrainSchema = dataclasses.field(default_factory=TrainSchema)
+    dataset: str = MISSING
+    out_dir: str = MISSING
+    device: str = "cpu"
+    num_threads: int = 1
+    progress: bool = True
+
+
+def register_schemas() -> None:
+    """Register the stage schema (typos in overrides fail) and the ``${basename:}`` resolver."""
+    ConfigStore.instance().store(name="train_detector_schema", node=TrainDetectorSchema)
+    if not OmegaConf.has_resolver("basename"):
+        OmegaConf.register_new_resolver("basename", lambda p: Path(str(p)).name if p else "none")
+
+
+register_schemas()
+
+
+def model_config(cfg) -> DetectorConfig:
+    """The library ``DetectorConfig`` of the composed ``model`` group (its ``name`` is only a label)."""
+    values = OmegaConf.to_container(cfg.model, resolve=True)
+    values.pop("name", None)
+    return DetectorConfig(**values)
+
+
+def write_config(cfg, out_dir: Path, name: str) -> None:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    tmp = out_dir / f".{name}.tmp-{os.getpid()}"
+    tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    os.replace(tmp, out_dir / name)
+
+
+def run(cfg) -> dict:
+    """Train up to ``train.steps`` (resuming from ``out_dir``); returns the training summary."""
+    from perception.detector.train import train_detector
+
+    torch.set_num_threads(int(cfg.num_threads))
+    out_dir = Path(cfg.out_dir)
+    write_config(cfg, out_dir, "train_config.yaml")
+    train_cfg = TrainConfig(**OmegaConf.to_container(cfg.train, resolve=True))
+    summary = train_detector(cfg.dataset, out_dir, model_config(cfg), train_cfg, cfg.device, cfg.progress)
+    print(f"trained to step {summary['step']} in {summary['seconds']:.1f} s; checkpoint {summary['checkpoint']}")
+    return summary
+
+
+CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@hydra.main(config_path=CONF_DIR, config_name="train_detector", version_base="1.3")
+def main(cfg) -> None:
+    run(cfg)
+
+
+if __name__ == "__main__":
+    main()

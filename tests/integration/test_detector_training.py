@@ -1,0 +1,161 @@
+"""Detector on tiny rendered data: the loss falls on a fixed batch, resume is exact, the stages run, bad input
+fails clearly. Sizes are minimal (64 px, a slim head): this checks the machinery, not accuracy."""
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from conftest_world import REPO, require_renderer  # noqa: E402
+
+from perception.detector.config import DetectorConfig, TrainConfig  # noqa: E402
+
+pytestmark = [pytest.mark.render, pytest.mark.slow]
+
+TINY = DetectorConfig(image_size=64, anchor_scale=4.0, fpn_channels=32, box_head_dim=64, mask_head_channels=32,
+                      motion_hidden=64, rpn_batch_size=32, box_batch_size=32)
+
+
+@pytest.fixture(autouse=True)
+def one_torch_thread():
+    """One thread: on the 2 shared cores, 2 threads beside another busy process ran ~10x slower."""
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+@pytest.fixture(scope="module")
+def tiny_dataset(tmp_path_factory) -> Path:
+    """Two 64 px frames of one generated drawer cabinet with every drawer open."""
+    require_renderer()
+    from perception.assets.layout import GeneratorConfig
+    from perception.dataset.render_job import RenderJob, render_shard
+    from perception.dataset.shards import update_manifest
+    from perception.world.camera import CameraConfig
+
+    out = tmp_path_factory.mktemp("det_data")
+    job = RenderJob(num_objects=1, configs=1, views=2, num_shards=1, open_probability=1.0,
+                    generator=GeneratorConfig(family="drawers", rows=(2, 2)), camera=CameraConfig(width=64, height=64))
+    render_shard(job, 0, out)
+    update_manifest(out, job.as_dict(), 1)
+    return out
+
+
+def test_loss_falls_on_a_fixed_batch(tiny_dataset):
+    from perception.detector.dataset import ShardDataset, collate
+    from perception.detector.model import PartDetector
+
+    data = ShardDataset(tiny_dataset, 64, min_pixels=4)
+    images, targets = collate([data[0], data[1]])
+    assert sum(len(t["boxes"]) for t in targets) > 0
+    with torch.random.fork_rng():
+        torch.manual_seed(0)
+        model = PartDetector(TINY).train()
+        opt = torch.optim.AdamW(model.parameters(), lr=1e-3)
+        losses = []
+        for _ in range(8):
+            loss = sum(model(images, targets).values())
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            losses.append(loss.item())
+    assert np.mean(losses[-2:]) < 0.7 * np.mean(losses[:2]), losses
+
+
+def test_resume_continues_at_the_same_step_with_the_same_loss(tiny_dataset, tmp_path):
+    from perception.detector.checkpoint import load_checkpoint
+    from perception.detector.train import train_detector
+
+    cfg = TrainConfig(steps=4, batch_size=2, checkpoint_every=2, warmup_steps=2, image_every=2, log_every=1,
+                      min_pixels=4, seed=3)
+    full = train_detector(tiny_dataset, tmp_path, TINY, cfg, progress=False)
+    assert sorted(full["losses"]) == [1, 2, 3, 4]
+    ckpt = load_checkpoint(tmp_path / "checkpoints" / "step_0000002.pt")
+    assert ckpt["step"] == 2 and ckpt["optimizer"]["state"], "optimizer state is saved"
+    (tmp_path / "checkpoints" / "step_0000004.pt").unlink()  # as if killed after step 2's checkpoint
+    resumed = train_detector(tiny_dataset, tmp_path, TINY, cfg, progress=False)
+    assert sorted(resumed["losses"]) == [3, 4]
+    assert resumed["losses"][3] == full["losses"][3] and resumed["losses"][4] == full["losses"][4]
+    assert list((tmp_path / "tensorboard").glob("events.out.tfevents.*"))
+    # Same seed and data, fresh directory: the same losses (reproducible training).
+    again = train_detector(tiny_dataset, tmp_path / "again", TINY, dataclasses.replace(cfg, steps=2), progress=False)
+    assert again["losses"] == {1: full["losses"][1], 2: full["losses"][2]}
+    # Global torch RNG of the caller untouched by training.
+    state = torch.get_rng_state()
+    train_detector(tiny_dataset, tmp_path, TINY, cfg, progress=False)
+    assert torch.equal(state, torch.get_rng_state())
+
+
+def test_checkpoint_from_another_model_config_is_refused(tiny_dataset, tmp_path):
+    from perception.detector.checkpoint import CheckpointError, load_detector
+    from perception.detector.train import train_detector
+
+    cfg = TrainConfig(steps=1, batch_size=1, checkpoint_every=1, image_every=0, min_pixels=4)
+    summary = train_detector(tiny_dataset, tmp_path, TINY, cfg, progress=False)
+    other = DetectorConfig(**(TINY.as_dict() | {"backbone": "resnet34"}))
+    with pytest.raises(CheckpointError, match="model.backbone: checkpoint 'resnet18', requested 'resnet34'"):
+        load_detector(summary["checkpoint"], other)
+    with pytest.raises(CheckpointError, match="another model config"):
+        train_detector(tiny_dataset, tmp_path, other, cfg, progress=False)
+
+
+def test_wrong_image_size_is_refused(tiny_dataset):
+    from perception.detector.dataset import DatasetError, ShardDataset
+    from perception.detector.model import PartDetector
+
+    with pytest.raises(DatasetError, match="images are 64x64, the model expects 128x128"):
+        ShardDataset(tiny_dataset, 128)
+    model = PartDetector(TINY).eval()
+    with pytest.raises(ValueError, match=r"expected \(B, 3, 64, 64\)"):
+        model(torch.zeros(1, 3, 96, 96))
+
+
+def test_stages_train_then_eval_write_metrics(tiny_dataset, tmp_path):
+    from hydra import compose, initialize_config_dir
+
+    from pipeline import eval_detector, train_detector
+
+    model = [f"model.{k}={v}" for k, v in TINY.as_dict().items() if k in
+             ("image_size", "anchor_scale", "fpn_channels", "box_head_dim", "mask_head_channels", "motion_hidden")]
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+        cfg = compose(config_name="train_detector", overrides=[
+            f"dataset={tiny_dataset}", f"out_dir={tmp_path / 'run'}", "train.steps=1", "train.batch_size=1",
+            "train.image_every=0", "train.min_pixels=4", "progress=false", *model])
+        summary = train_detector.run(cfg)
+        ecfg = compose(config_name="eval_detector", overrides=[
+            f"checkpoint={summary['checkpoint']}", f"dataset={tiny_dataset}", "real_assets=[]", "min_pixels=4",
+            "progress=false"])
+        assert ecfg.out_dir == str(tmp_path / "run" / "eval" / "step_0000001.pt_") + tiny_dataset.name
+        result = eval_detector.run(ecfg)
+    metrics = json.loads((Path(ecfg.out_dir) / "metrics.json").read_text())
+    assert metrics["heldout"] == result["heldout"] and {"PDet", "M", "MA", "MAO"} <= set(metrics["heldout"])
+    assert (tmp_path / "run" / "train_config.yaml").is_file()
+
+
+def test_predict_samples_are_seeded(tiny_dataset):
+    from perception.detector.config import NoiseConfig
+    from perception.detector.dataset import ShardDataset
+    from perception.detector.model import PartDetector
+    from perception.detector.predict import Predictor
+
+    data = ShardDataset(tiny_dataset, 64)
+    with torch.random.fork_rng():
+        torch.manual_seed(0)
+        model = PartDetector(DetectorConfig(**(TINY.as_dict() | {"score_threshold": 0.0})))
+    predictor = Predictor(model, np.asarray(data.frames[0]["intrinsics"]), NoiseConfig(score_threshold=0.0))
+    images = torch.stack([data.image(0)])
+    a = predictor.predict(images, 2, np.random.default_rng(5))
+    b = predictor.predict(images, 2, np.random.default_rng(5))
+    assert len(a) == 1 and len(a[0]) == 2
+    for x, y in zip(a[0], b[0]):
+        assert all(np.array_equal(x[k], y[k]) for k in x)
+        assert np.allclose(np.linalg.norm(x["axis"], axis=1), 1.0, atol=1e-5)
+    with pytest.raises(ValueError, match="expected"):
+        predictor.predict(torch.zeros(1, 3, 32, 32), 1, np.random.default_rng(0))
