@@ -16,12 +16,14 @@ from omegaconf import MISSING, OmegaConf
 from tqdm import tqdm
 
 import pipeline  # noqa: F401
+from pipeline.hydra_setup import dataclass_with_tuples
 from perception.affordance.collect import InteractionJob, collect_shard, interactions_of
 from perception.affordance.interactions import PullConfig
 from perception.assets.layout import GeneratorConfig
 from perception.dataset.shards import is_complete, remove_stale, update_manifest
 from perception.world.camera import CameraConfig
 from perception.world.scene import SceneConfig
+from pipeline.render import ObjectSchema
 from pipeline.train_detector import schema_of
 
 _JOB = InteractionJob()
@@ -34,19 +36,9 @@ for _s in (PullSchema, CameraSchema, SceneSchema, GeneratorSchema):
 
 
 @dataclasses.dataclass
-class InteractionObjectSchema:
-    name: str = MISSING
-    source: str = "generated"
-    seed: int = _JOB.object_seed
-    path: Optional[str] = None
-    density: float = SceneConfig.density
-    generator: GeneratorSchema = dataclasses.field(default_factory=GeneratorSchema)
-
-
-@dataclasses.dataclass
 class CollectSchema:
     paths: Any = MISSING
-    object: InteractionObjectSchema = MISSING
+    object: ObjectSchema = MISSING  # the render stage's object group (generated objects only here)
     camera: CameraSchema = MISSING
     scene: SceneSchema = dataclasses.field(default_factory=SceneSchema)
     pull: PullSchema = dataclasses.field(default_factory=PullSchema)
@@ -63,10 +55,6 @@ class CollectSchema:
 ConfigStore.instance().store(name="collect_interactions_schema", node=CollectSchema)
 
 
-def _tuples(cls: type, values: dict) -> Any:
-    return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
-
-
 def job_from_cfg(cfg) -> InteractionJob:
     c = OmegaConf.to_container(cfg, resolve=True)
     if c["object"]["source"] != "generated":
@@ -75,9 +63,9 @@ def job_from_cfg(cfg) -> InteractionJob:
     return InteractionJob(
         num_objects=c["num_objects"], configs=c["configs"], pixels=c["pixels"], open_probability=c["open_probability"],
         num_shards=c["num_shards"], seed=c["seed"], object_seed=c["object"]["seed"],
-        generator=_tuples(GeneratorConfig, c["object"]["generator"]),
-        scene=_tuples(SceneConfig, c["scene"] | {"density": c["object"]["density"]}),
-        camera=_tuples(CameraConfig, c["camera"]), pull=_tuples(PullConfig, c["pull"]))
+        generator=dataclass_with_tuples(GeneratorConfig, c["object"]["generator"]),
+        scene=dataclass_with_tuples(SceneConfig, c["scene"] | {"density": c["object"]["density"]}),
+        camera=dataclass_with_tuples(CameraConfig, c["camera"]), pull=dataclass_with_tuples(PullConfig, c["pull"]))
 
 
 def run(cfg) -> dict:

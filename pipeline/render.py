@@ -20,6 +20,7 @@ from omegaconf import MISSING, OmegaConf
 from tqdm import tqdm
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
+from pipeline.hydra_setup import dataclass_with_tuples
 from perception.assets.layout import GeneratorConfig
 from perception.dataset.render_job import RenderJob, render_shard
 from perception.dataset.shards import is_complete, remove_stale, update_manifest
@@ -78,17 +79,11 @@ class RenderSchema:
 
 
 def register_schemas() -> None:
-    """Register the render schema (typos in overrides fail) and the ``${basename:}`` resolver."""
+    """Register the render schema (typos in overrides fail) (``${basename:}`` comes from pipeline.hydra_setup)."""
     ConfigStore.instance().store(name="render_schema", node=RenderSchema)
-    if not OmegaConf.has_resolver("basename"):
-        OmegaConf.register_new_resolver("basename", lambda p: Path(str(p)).name if p else "none")
 
 
 register_schemas()
-
-
-def _tuples(cls: type, values: dict) -> Any:
-    return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
 
 
 def job_from_cfg(cfg) -> RenderJob:
@@ -104,9 +99,9 @@ def job_from_cfg(cfg) -> RenderJob:
     return RenderJob(
         num_objects=1 if real else c["num_objects"], configs=c["configs"], views=c["views"],
         open_probability=c["open_probability"], num_shards=1 if real else c["num_shards"], seed=c["seed"],
-        object_seed=obj["seed"], generator=None if real else _tuples(GeneratorConfig, obj["generator"]),
+        object_seed=obj["seed"], generator=None if real else dataclass_with_tuples(GeneratorConfig, obj["generator"]),
         folder=str(Path(obj["path"]).resolve()) if real else None,
-        scene=_tuples(SceneConfig, scene), camera=_tuples(CameraConfig, c["camera"]),
+        scene=dataclass_with_tuples(SceneConfig, scene), camera=dataclass_with_tuples(CameraConfig, c["camera"]),
     )
 
 

@@ -56,10 +56,8 @@ class TrainDetectorSchema:
 
 
 def register_schemas() -> None:
-    """Register the stage schema (typos in overrides fail) and the ``${basename:}`` resolver."""
+    """Register the stage schema (typos in overrides fail) (``${basename:}`` comes from pipeline.hydra_setup)."""
     ConfigStore.instance().store(name="train_detector_schema", node=TrainDetectorSchema)
-    if not OmegaConf.has_resolver("basename"):
-        OmegaConf.register_new_resolver("basename", lambda p: Path(str(p)).name if p else "none")
 
 
 register_schemas()

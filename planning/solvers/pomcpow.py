@@ -28,7 +28,7 @@ from planning.solvers.common import (
     require_heuristic,
     validate_common,
 )
-from planning.solvers.tree import ActionNode, BeliefNode, ObsNode, select_action, tree_stats
+from planning.solvers.tree import ActionNode, BeliefNode, select_action, tree_stats
 
 
 @dataclass(frozen=True)

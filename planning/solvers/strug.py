@@ -20,7 +20,6 @@ import time
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
 
 from planning.core.belief import ParticleBelief
 from planning.core.belief_reward import sample_root_particles
