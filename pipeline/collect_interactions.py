@@ -23,16 +23,11 @@ from perception.assets.layout import GeneratorConfig
 from perception.dataset.shards import is_complete, remove_stale, update_manifest
 from perception.world.camera import CameraConfig
 from perception.world.scene import SceneConfig
-from pipeline.render import ObjectSchema
-from pipeline.train_detector import schema_of
+from pipeline.hydra_setup import schema_of
+from pipeline.render import CameraSchema, ObjectSchema, SceneSchema
 
 _JOB = InteractionJob()
-PullSchema = schema_of(PullConfig, "PullSchema")
-CameraSchema = schema_of(CameraConfig, "CameraSchema")
-SceneSchema = schema_of(SceneConfig, "SceneSchema")
-GeneratorSchema = schema_of(GeneratorConfig, "GeneratorSchema")
-for _s in (PullSchema, CameraSchema, SceneSchema, GeneratorSchema):
-    _s.__module__ = __name__
+PullSchema = schema_of(PullConfig, "PullSchema", __name__)
 
 
 @dataclasses.dataclass

@@ -17,7 +17,7 @@ from omegaconf import MISSING
 
 import pipeline  # noqa: F401
 import pipeline.eval_detector  # noqa: F401  (registers ${dirname:})
-from pipeline.train_detector import write_config
+from pipeline.hydra_setup import write_config
 
 
 @dataclasses.dataclass

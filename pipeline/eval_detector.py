@@ -20,7 +20,8 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 
 import pipeline  # noqa: F401
-from pipeline.train_detector import ModelSchema, model_config, write_config
+from pipeline.hydra_setup import write_config
+from pipeline.train_detector import ModelSchema, model_config
 
 
 @dataclasses.dataclass

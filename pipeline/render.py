@@ -10,7 +10,6 @@ import dataclasses
 import logging
 import os
 import time
-import typing
 from pathlib import Path
 from typing import Any, Optional
 
@@ -20,7 +19,7 @@ from omegaconf import MISSING, OmegaConf
 from tqdm import tqdm
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
-from pipeline.hydra_setup import dataclass_with_tuples
+from pipeline.hydra_setup import dataclass_with_tuples, schema_of
 from perception.assets.layout import GeneratorConfig
 from perception.dataset.render_job import RenderJob, render_shard
 from perception.dataset.shards import is_complete, remove_stale, update_manifest
@@ -30,23 +29,9 @@ from perception.world.scene import SceneConfig
 log = logging.getLogger(__name__)
 
 
-def schema_of(cls: type, name: str) -> type:
-    """A mutable Hydra schema with the fields and defaults of a library dataclass (defaults stay there)."""
-    fields, hints = [], typing.get_type_hints(cls)  # real types: string annotations break in joblib workers
-    for f in dataclasses.fields(cls):
-        d = f.default
-        default = (dataclasses.field(default_factory=lambda d=d: list(d)) if isinstance(d, tuple)
-                   else dataclasses.field(default=d))
-        fields.append((f.name, hints[f.name], default))
-    # Named and placed as module attributes so that pickling (joblib workers) finds them by reference.
-    schema = dataclasses.make_dataclass(name, fields)
-    schema.__module__ = __name__
-    return schema
-
-
-GeneratorSchema = schema_of(GeneratorConfig, "GeneratorSchema")
-CameraSchema = schema_of(CameraConfig, "CameraSchema")
-SceneSchema = schema_of(SceneConfig, "SceneSchema")
+GeneratorSchema = schema_of(GeneratorConfig, "GeneratorSchema", __name__)
+CameraSchema = schema_of(CameraConfig, "CameraSchema", __name__)
+SceneSchema = schema_of(SceneConfig, "SceneSchema", __name__)
 
 
 _JOB = RenderJob()  # the job defaults live in the library dataclass only

@@ -14,10 +14,10 @@ from omegaconf import MISSING, OmegaConf
 import pipeline  # noqa: F401
 from perception.affordance.model import UNetConfig
 from perception.affordance.train import AffordanceTrainConfig
-from pipeline.train_detector import schema_of, write_config
+from pipeline.hydra_setup import schema_of, write_config
 
-UNetSchema = schema_of(UNetConfig, "UNetSchema")
-AffordanceTrainSchema = schema_of(AffordanceTrainConfig, "AffordanceTrainSchema")
+UNetSchema = schema_of(UNetConfig, "UNetSchema", __name__)
+AffordanceTrainSchema = schema_of(AffordanceTrainConfig, "AffordanceTrainSchema", __name__)
 for _s in (UNetSchema, AffordanceTrainSchema):
     _s.__module__ = __name__
 

@@ -9,8 +9,6 @@ Rerunning with the same out_dir resumes from its latest checkpoint (same step, o
 # No ``from __future__ import annotations``: Hydra/OmegaConf read the schema annotations at runtime.
 import dataclasses
 import logging
-import os
-import typing
 from pathlib import Path
 from typing import Any
 
@@ -20,27 +18,15 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
+from pipeline.hydra_setup import schema_of, write_config
 from perception.detector.config import DetectorConfig, NoiseConfig, TrainConfig
 
 log = logging.getLogger(__name__)
 
 
-def schema_of(cls: type, name: str, extra: tuple = ()) -> type:
-    """A mutable Hydra schema with the fields and defaults of a library dataclass (as pipeline/render.py)."""
-    fields, hints = list(extra), typing.get_type_hints(cls)
-    for f in dataclasses.fields(cls):
-        d = f.default
-        default = (dataclasses.field(default_factory=lambda d=d: list(d)) if isinstance(d, tuple)
-                   else dataclasses.field(default=d))
-        fields.append((f.name, hints[f.name], default))
-    schema = dataclasses.make_dataclass(name, fields)
-    schema.__module__ = __name__
-    return schema
-
-
-ModelSchema = schema_of(DetectorConfig, "ModelSchema", (("name", str, dataclasses.field(default=MISSING)),))
-TrainSchema = schema_of(TrainConfig, "TrainSchema")
-NoiseSchema = schema_of(NoiseConfig, "NoiseSchema")
+ModelSchema = schema_of(DetectorConfig, "ModelSchema", __name__, (("name", str, dataclasses.field(default=MISSING)),))
+TrainSchema = schema_of(TrainConfig, "TrainSchema", __name__)
+NoiseSchema = schema_of(NoiseConfig, "NoiseSchema", __name__)
 
 
 @dataclasses.dataclass
@@ -68,13 +54,6 @@ def model_config(cfg) -> DetectorConfig:
     values = OmegaConf.to_container(cfg.model, resolve=True)
     values.pop("name", None)
     return DetectorConfig(**values)
-
-
-def write_config(cfg, out_dir: Path, name: str) -> None:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    tmp = out_dir / f".{name}.tmp-{os.getpid()}"
-    tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
-    os.replace(tmp, out_dir / name)
 
 
 def run(cfg) -> dict:

@@ -84,10 +84,9 @@ def _motion_ok(level: str, gt: dict, j: int, pr: dict, k: int, axis_deg: float, 
     return dist <= origin_frac * float(gt["diagonal"])
 
 
-def _matched_errors(ev: COCOeval, gts: list[dict], preds: list[dict], gt_ref: dict, dt_ref: dict) -> dict:
-    """Diagnostics over detections matched at IoU 0.5: motion-type accuracy, median axis error (deg) and
-    median origin error (fraction of the diagonal, revolute parts)."""
-    types, axes, origins = [], [], []
+def _matched_pairs(ev: COCOeval, gt_ref: dict, dt_ref: dict):
+    """Yield (eval image, detection index, image i, gt part j, predicted part k) for every detection that
+    pycocotools matched to a ground-truth part."""
     for e in ev.evalImgs:
         if e is None:
             continue
@@ -96,13 +95,21 @@ def _matched_errors(ev: COCOeval, gts: list[dict], preds: list[dict], gt_ref: di
             if gt_id == 0:
                 continue
             (i, j), (_, k) = gt_ref[gt_id], dt_ref[det_id]
-            gt, pr = gts[i], preds[i]
-            types.append(int(pr["motion_type"][k]) == int(gt["motion_type"][j]))
-            axes.append(axis_angle_deg(pr["axis"][k], gt["axis"][j]))
-            if int(gt["motion_type"][j]) == 1:
-                dist = point_line_distance(np.asarray(pr["origin"][k]), np.asarray(gt["origin"][j]),
-                                           np.asarray(gt["axis"][j]))
-                origins.append(dist / max(float(gt["diagonal"]), 1e-9))
+            yield e, d, i, j, k
+
+
+def _matched_errors(ev: COCOeval, gts: list[dict], preds: list[dict], gt_ref: dict, dt_ref: dict) -> dict:
+    """Diagnostics over detections matched at IoU 0.5: motion-type accuracy, median axis error (deg) and
+    median origin error (fraction of the diagonal, revolute parts)."""
+    types, axes, origins = [], [], []
+    for _, _, i, j, k in _matched_pairs(ev, gt_ref, dt_ref):
+        gt, pr = gts[i], preds[i]
+        types.append(int(pr["motion_type"][k]) == int(gt["motion_type"][j]))
+        axes.append(axis_angle_deg(pr["axis"][k], gt["axis"][j]))
+        if int(gt["motion_type"][j]) == 1:
+            dist = point_line_distance(np.asarray(pr["origin"][k]), np.asarray(gt["origin"][j]),
+                                       np.asarray(gt["axis"][j]))
+            origins.append(dist / max(float(gt["diagonal"]), 1e-9))
     nan = None  # JSON-friendly "not defined" (no matched detection)
     return {"matched": len(types), "type_accuracy": float(np.mean(types)) if types else nan,
             "median_axis_error_deg": float(np.median(axes)) if axes else nan,
@@ -132,16 +139,10 @@ def opd_metrics(gts: list[dict], preds: list[dict], axis_deg: float = 10.0, orig
             if level == "PDet":
                 out |= _matched_errors(ev, gts, preds, gt_ref, dt_ref)
             else:
-                for e in ev.evalImgs:
-                    if e is None:
-                        continue
-                    for d, det_id in enumerate(e["dtIds"]):
-                        gt_id = int(e["dtMatches"][0, d])
-                        if gt_id == 0:
-                            continue
-                        (i, j), (_, k) = gt_ref[gt_id], dt_ref[det_id]
-                        if not _motion_ok(level, gts[i], j, preds[i], k, axis_deg, origin_frac):
-                            e["dtMatches"][0, d] = 0  # a false positive; the part stays unfound
+                # list(): the generator reads dtMatches, which this loop edits
+                for e, d, i, j, k in list(_matched_pairs(ev, gt_ref, dt_ref)):
+                    if not _motion_ok(level, gts[i], j, preds[i], k, axis_deg, origin_frac):
+                        e["dtMatches"][0, d] = 0  # a false positive; the part stays unfound
             ev.accumulate()
         precision = ev.eval["precision"][0, :, :, 0, 0]  # (recall, category)
         per_cat = [precision[:, c].mean() for c in range(precision.shape[1]) if (precision[:, c] > -1).all()]
