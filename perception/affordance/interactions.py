@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from perception.world.gripper import DragConfig, drag_link
 from perception.world.scene import CabinetWorld
 
 PRIMITIVES = ("PullH", "PullV")
@@ -107,25 +108,11 @@ def execute_pull(world: CabinetWorld, link_name: str, point: np.ndarray, directi
         return PullResult(False, False, 0.0, 0.0, 0.0)
     physx = world.scene.physx_system
     saved = physx.pack()
-    link = world.links[link_name]
-    pose0 = link.entity_pose.to_transformation_matrix()
-    local = np.linalg.inv(pose0) @ np.r_[point, 1.0]
     q0 = world.get_joint_positions()[j]
     base0 = world.base_pose()[:3, 3].copy()
-    dt = world.config.timestep
-    move, total = int(config.duration / dt), int((config.duration + config.settle) / dt)
-    for step in range(total):
-        target = point + direction * config.distance * min((step + 1) / move, 1.0)
-        pose = link.entity_pose.to_transformation_matrix()
-        anchor = (pose @ local)[:3]
-        velocity = link.get_linear_velocity() + np.cross(link.get_angular_velocity(), anchor - pose[:3, 3])
-        force = config.stiffness * (target - anchor) - config.damping * velocity
-        norm = np.linalg.norm(force)
-        if norm > config.max_force:
-            force *= config.max_force / norm
-        link.add_force_at_point(force, anchor)
-        world.scene.step()
-    anchor = (link.entity_pose.to_transformation_matrix() @ local)[:3]
+    drag = DragConfig(config.stiffness, config.damping, config.max_force, speed=config.distance / config.duration,
+                      settle=config.settle)
+    anchor = drag_link(world, link_name, point, point + direction * config.distance, drag)
     change = abs(float(world.get_joint_positions()[j] - q0))
     moved = anchor - point
     dist = np.linalg.norm(moved)

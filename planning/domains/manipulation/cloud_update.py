@@ -1,0 +1,83 @@
+"""Belief update on the real camera's point cloud (eq. 11), for episodes judged in SAPIEN.
+
+Each particle state is advanced by the domain's own (deterministic) dynamics; its predicted cloud is the
+fused before-cloud with every link moved by its hypothesised joint, restricted to what the execution camera
+would see (``visibility``); the observed cloud is restricted to points the camera saw before the episode
+(newly exposed insides cannot be predicted by any particle). log Z = log N(d; 0, sigma^2) with d the
+configured distance (``ObservationModelConfig``: percentile by default, Hausdorff as in the paper).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from perception.observation.likelihood import ObservationModel, ObservationModelConfig, gaussian_log_density
+from perception.observation.scene import PredictedScene
+from perception.observation.visibility import PinholeCamera, VisibilityConfig, seen_before_mask, visible_mask
+from planning.core.belief import ParticleBelief
+from planning.domains.manipulation.domain import ManipulationPOMDP
+from planning.domains.manipulation.kinematics import move
+
+
+@dataclass
+class CloudUpdateInfo:
+    log_likelihoods: np.ndarray
+    distances: np.ndarray | None
+    depleted: bool
+
+
+class CloudUpdater:
+    """``update(belief, action, obs, rng)`` with ``obs`` a judge observation: ("cloud", (N, 3)) or symbolic.
+
+    camera: the execution camera; before_depth: its (H, W) depth image before the episode (metres).
+    """
+
+    def __init__(self, domain: ManipulationPOMDP, camera: PinholeCamera, before_depth: np.ndarray,
+                 observation: ObservationModelConfig = ObservationModelConfig(),
+                 visibility: VisibilityConfig = VisibilityConfig()):
+        self.domain, self.camera, self.before_depth = domain, camera, before_depth
+        self.model, self.visibility = ObservationModel(observation), visibility
+
+    def predicted_cloud(self, state) -> np.ndarray:
+        """(n, 3) world points particle ``state`` predicts the execution camera sees."""
+        model = self.domain.model
+        belief, i, q = model.belief, state[0], state[1]
+        points = belief.points.copy()
+        for k in range(model.num_links):
+            dq = q[k] - model.current[i, k]
+            if abs(dq) > 1e-9:
+                seg = belief.segments[k]
+                points[seg] = move(model.joints[i][k], dq, points[seg])
+        return points[visible_mask(points, self.camera, self.visibility)]
+
+    def cloud_log_likelihood(self, cloud: np.ndarray, states: list) -> tuple[np.ndarray, np.ndarray]:
+        """(P,) log-likelihoods and (P,) distances (m) of ``cloud`` (N, 3) world for each next state."""
+        observed = cloud[seen_before_mask(cloud, self.camera, self.before_depth, self.visibility)]
+        if len(observed) == 0:
+            raise ValueError("cloud update: the camera sees no point it saw before (empty observation)")
+        clouds = [self.predicted_cloud(s) for s in states]
+        alive = [len(c) > 0 for c in clouds]
+        scene = PredictedScene(tuple(c for c in clouds if len(c)), np.arange(sum(alive))[:, None],
+                               np.tile(np.eye(4), (sum(alive), 1, 1, 1)))
+        distances = np.full(len(states), np.inf)
+        distances[np.array(alive)] = self.model.distances(observed, scene)
+        return gaussian_log_density(distances, self.model.config.sigma), distances
+
+    def update(self, belief: ParticleBelief, action, obs, rng) -> tuple[ParticleBelief, CloudUpdateInfo]:
+        """Advance every particle by ``action`` and weight it by ``obs``; a depleted update (no particle
+        explains ``obs``) keeps the prior weights and says so in the info."""
+        states = [self.domain.step(s, action, rng).next_state for s in belief.particles]
+        distances = None
+        if obs[0] == "cloud":
+            loglik, distances = self.cloud_log_likelihood(obs[1], states)
+            loglik = np.where([s[4] for s in states], -np.inf, loglik)  # predicted the episode to end
+        else:
+            loglik = np.array([self.domain.obs_log_likelihood(obs, s, action) for s in states])
+        prior = np.log(np.maximum(belief.weights, 1e-300))
+        post = np.where(belief.weights > 0, prior + loglik, -np.inf)
+        depleted = not np.isfinite(post).any()
+        if depleted:
+            return ParticleBelief(states, belief.weights.copy()), CloudUpdateInfo(loglik, distances, True)
+        weights = np.exp(post - post.max())
+        return ParticleBelief(states, weights), CloudUpdateInfo(loglik, distances, False)

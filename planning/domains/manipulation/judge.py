@@ -1,0 +1,149 @@
+"""The world an episode is judged in: SAPIEN physics with the TRUE object, driven by the domain's actions.
+
+The robot is a floating force-limited gripper (``perception.world.gripper``), as Where2Act uses: it acts
+exactly where the controllers say, so outcomes depend on the kinematic model and not on an arm's reach.
+The small object to put away is symbolic: Pick always succeeds; Place succeeds when the true target link
+is open by ``open_fraction`` of its range (shelf: always). A candidate link of the belief is mapped to the
+true link most of its points land on in the belief's first view (segmentation); a grasp point keeps its
+place on the true link it was on, so the hand finds the handle again after the link moved.
+Observations after pulls and Open controllers are world-frame point clouds of the execution camera with
+the table removed; the outcome the task is scored on is the base's motion and the true joint values.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import sapien
+
+from perception.world.camera import CameraConfig, Frame, HeadCamera
+from perception.world.gripper import DragConfig, drag_link
+from perception.world.scene import CabinetWorld
+from planning.domains.manipulation.domain import OPENS, ManipulationPOMDP
+from planning.domains.manipulation.kinematics import move_along
+
+
+def camera_pose(extrinsics: np.ndarray) -> sapien.Pose:
+    """SAPIEN camera pose (x forward, y left, z up) of a world -> OpenCV camera ``extrinsics`` (4, 4)."""
+    cam_to_world = np.linalg.inv(extrinsics)
+    mat = np.eye(4)
+    mat[:3, 0], mat[:3, 1], mat[:3, 2] = cam_to_world[:3, 2], -cam_to_world[:3, 0], -cam_to_world[:3, 1]
+    mat[:3, 3] = cam_to_world[:3, 3]
+    return sapien.Pose(mat)
+
+
+def object_cloud(frame: Frame, table_top: float, margin: float = 0.005) -> np.ndarray:
+    """(N, 3) float64 world points of ``frame`` above the table top (the object), metres."""
+    points, _ = frame.points_world()
+    return points[points[:, 2] > table_top + margin].astype(np.float64)
+
+
+@dataclass
+class Outcome:
+    """What one executed action did in the true world."""
+
+    observation: tuple
+    reward: float
+    done: bool
+    base_displacement: float
+    joint_positions: np.ndarray
+    frame: Frame | None
+
+
+class SapienJudge:
+    """Executes ``domain``'s actions on ``world`` (the true object), seen by the belief's first camera."""
+
+    def __init__(self, world: CabinetWorld, domain: ManipulationPOMDP, target_link_name: str | None):
+        self.world, self.domain, self.cfg = world, domain, domain.config
+        belief = domain.model.belief
+        height, width = belief.image_size
+        fovy = 2 * np.degrees(np.arctan(height / 2 / belief.intrinsics[0][1, 1]))
+        self.camera = HeadCamera(world.scene, CameraConfig(width=width, height=height, fovy_deg=float(fovy)), "judge")
+        self.camera.set_pose(camera_pose(belief.extrinsics[0]))
+        self.target_link_name = target_link_name
+        self.first = self.camera.capture()
+        self.link_of = self._map_links(self.first)
+        self.rest = {name: pose for name, pose in world.link_poses().items()}
+        self.held = False
+
+    def _map_links(self, frame: Frame) -> list[str]:
+        """Per candidate link, the true link name most of its points project onto (the base if none)."""
+        ids = frame.entity_ids
+        names = self.world.segmentation_ids()
+        rows, cols, z = _project(frame, self.domain.model.belief.points)
+        inside = (z > 0) & (rows >= 0) & (rows < ids.shape[0]) & (cols >= 0) & (cols < ids.shape[1])
+        root = self.world.articulation.get_root().name
+        out = []
+        for seg in self.domain.model.belief.segments:
+            hit = [names.get(int(i)) for i in ids[rows[seg & inside], cols[seg & inside]]]
+            hit = [h for h in hit if h is not None]
+            out.append(max(set(hit), key=hit.count) if hit else root)
+        return out
+
+    def _current(self, link_name: str, point: np.ndarray) -> np.ndarray:
+        """Where a point that lay on ``link_name`` in the first view is now (world)."""
+        now = self.world.link_poses()[link_name]
+        return (now @ np.linalg.inv(self.rest[link_name]) @ np.r_[point, 1.0])[:3]
+
+    def target_open(self) -> bool:
+        if self.cfg.task == "shelf" or self.target_link_name is None:
+            return self.cfg.task == "shelf"
+        j = [jt.child for jt in self.world.desc.movable_joints].index(self.target_link_name)
+        lo, hi = self.world.lower[j], self.world.upper[j]
+        return bool(self.world.get_joint_positions()[j] >= lo + self.cfg.open_fraction * (hi - lo))
+
+    def execute(self, action: tuple) -> Outcome:
+        """Run ``action`` in physics; the observation is a cloud after pulls / Opens, else symbolic."""
+        name = action[0]
+        if name in ("Pick", "Place"):
+            reward, done, obs = 0.0, False, ("held",)
+            if name == "Pick":
+                self.held = True
+            elif self.held and self.target_open():
+                reward, done, obs, self.held = 10.0, True, ("placed",), False
+            else:
+                obs = ("blocked",)
+            return Outcome(obs, reward, done, self.world.base_displacement(), self.world.get_joint_positions(), None)
+        controller, link = name.split(":")
+        link = int(link)
+        self._drag(controller, link, action[1:])
+        base = self.world.base_displacement()
+        frame = self.camera.capture()
+        if base > self.cfg.base_limit:
+            return Outcome(("dragged",), -10.0, True, base, self.world.get_joint_positions(), frame)
+        cloud = object_cloud(frame, self.world.table_top)
+        return Outcome(("cloud", cloud), 0.0, False, base, self.world.get_joint_positions(), frame)
+
+    def _drag(self, controller: str, link: int, params: tuple) -> None:
+        model, cfg = self.domain.model, self.cfg
+        true_link = self.link_of[link]
+        joints = [jt.child for jt in self.world.desc.movable_joints]
+        joint_index = joints.index(true_link) if true_link in joints else None
+        if controller in OPENS:
+            point = self._current(true_link, model.default_grasp[link])
+            j, plan = model.controller_joint(OPENS[controller], link, params[0])
+            stroke = np.linspace(0.0, max(plan.upper - (model.current[j, link] if j >= 0 else plan.lower), 0.0),
+                                 cfg.trajectory_points + 1)[1:]
+            waypoints = move_along(plan, stroke, point)
+            drag = DragConfig(max_force=cfg.open_force, stop_at_limit=True)
+        else:
+            point = self._current(true_link, model.grasp_point(link, params[0], params[1]))
+            normal = model.normals[link]
+            if controller == "PullH":
+                d = np.array([normal[0], normal[1], 0.0]) / max(np.linalg.norm(normal[:2]), 1e-9)
+            elif controller == "PullV":
+                d = np.array([0.0, 0.0, -1.0])
+            else:
+                d = -normal
+            waypoints = (point + cfg.pull_distance * d)[None]
+            drag = DragConfig(max_force=cfg.pull_force)
+        drag_link(self.world, true_link, point, waypoints, drag, joint_index)
+
+
+def _project(frame: Frame, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    cam = points @ frame.extrinsics[:3, :3].T + frame.extrinsics[:3, 3]
+    z = cam[:, 2]
+    safe = np.where(z > 1e-9, z, np.inf)
+    k = frame.intrinsics
+    return (np.floor(cam[:, 1] * k[1, 1] / safe + k[1, 2]).astype(int),
+            np.floor(cam[:, 0] * k[0, 0] / safe + k[0, 2]).astype(int), z)

@@ -1,0 +1,116 @@
+"""The manipulation POMDP's kinematic backend on a hand-made cabinet belief (tests/manipulation_fixtures.py)."""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from manipulation_fixtures import cabinet_belief  # noqa: E402
+
+from perception.belief.particles import KinematicBelief  # noqa: E402
+from planning.domains.manipulation.domain import ManipulationConfig, ManipulationPOMDP  # noqa: E402
+from planning.domains.manipulation.episode import initial_belief  # noqa: E402
+from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, Joint, deviation, follow  # noqa: E402
+from planning.solvers.registry import make_solver  # noqa: E402
+
+
+@pytest.fixture
+def domain() -> ManipulationPOMDP:
+    return ManipulationPOMDP(cabinet_belief(), ManipulationConfig(task="open_drawer", target_link=0))
+
+
+def open_action(domain: ManipulationPOMDP, hypothesis: int) -> tuple:
+    kind = domain.model.joints[hypothesis][0].kind
+    name = "OpenDrawer:0" if kind == PRISMATIC else "OpenDoor:0"
+    return (name, domain.model.controller_param(kind, 0, hypothesis))
+
+
+def run(domain, state, actions, rng):
+    total = 0.0
+    for a in actions:
+        state, _, r, done = domain.step(state, a, rng)
+        total += r
+        if done:
+            break
+    return state, total
+
+
+def test_known_model_plan_opens_picks_places(domain):
+    rng = np.random.default_rng(0)
+    state = domain.initial_state(0)
+    plan = domain.heuristic_plan(state, 10)
+    assert [a[0] for a in plan] == ["OpenDrawer:0", "Pick", "Place"]
+    final, total = run(domain, state, plan, rng)
+    assert total == 10.0 and final[4] and final[3] == 0.0
+    assert final[1][0] == pytest.approx(0.3)
+
+
+def test_wrong_axis_open_drags_base_and_fails(domain):
+    rng = np.random.default_rng(0)
+    s, _, r, done = domain.step(domain.initial_state(0), open_action(domain, 1), rng)  # 30 degrees off
+    assert done and r == -10.0 and s[3] > 0.1
+    s, _, r, done = domain.step(domain.initial_state(0), open_action(domain, 2), rng)  # a door hypothesis
+    assert done and r == -10.0
+
+
+def test_small_axis_error_still_opens(domain):
+    s, _, r, done = domain.step(domain.initial_state(0), open_action(domain, 3), np.random.default_rng(0))
+    assert not done and r == 0.0 and 0 < s[3] < 0.1 and s[1][0] > 0.25
+
+
+def test_place_blocked_until_target_open(domain):
+    rng = np.random.default_rng(0)
+    s = domain.step(domain.initial_state(0), ("Pick",), rng).next_state
+    s2, obs, r, done = domain.step(s, ("Place",), rng)
+    assert obs == ("blocked",) and r == 0.0 and not done and s2 == s
+
+
+def test_pull_reveals_joint_and_never_drags(domain):
+    rng = np.random.default_rng(0)
+    action = ("PullH:0", 0.5, 0.5)
+    s, obs, _, _ = domain.step(domain.initial_state(0), action, rng)
+    assert s[3] == 0.0 and s[1][0] == pytest.approx(0.05)
+    # every hypothesis' own outcome of the pull, scored against the observation the truth produced
+    loglik = [domain.obs_log_likelihood(obs, domain.step(domain.initial_state(i), action, rng).next_state, action)
+              for i in range(4)]
+    assert int(np.argmax(loglik)) == 0
+    assert loglik[2] < loglik[0] - 100  # the door hypothesis is ruled out by one pull
+    # a pull into a revolute hypothesis that cannot follow still leaves the base where it was
+    s, _, _, _ = domain.step(domain.initial_state(2), ("PullV:0", 0.5, 0.5), rng)
+    assert s[3] == 0.0
+
+
+def test_follow_and_deviation_are_exact():
+    slide = Joint(PRISMATIC, np.array([-1.0, 0, 0]), np.zeros(3), 0.0, 0.3)
+    assert follow(slide, 0.0, np.zeros(3), np.array([[-0.1, 0.05, 0.0]]))[0] == pytest.approx(0.1)
+    gap, value = deviation(slide, 0.0, np.zeros(3), np.array([[-0.2, 0.0, 0.0], [-0.5, 0.0, 0.0]]))
+    assert gap == pytest.approx(0.0) and value == pytest.approx(0.3)  # guarded: stops at the limit
+    hinge = Joint(REVOLUTE, np.array([0, 0, 1.0]), np.zeros(3), 0.0, np.pi / 2)
+    q = follow(hinge, 0.0, np.array([1.0, 0, 0]), np.array([[0.0, 2.0, 0.0]]))[0]
+    assert q == pytest.approx(np.pi / 2)
+
+
+def test_bad_config_and_target():
+    with pytest.raises(ValueError, match="task"):
+        ManipulationConfig(task="open_window")
+    with pytest.raises(ValueError, match="target_link=5"):
+        ManipulationPOMDP(cabinet_belief(), ManipulationConfig(target_link=5))
+
+
+@pytest.mark.parametrize("solver", ["random", "pomcpow", "strug"])
+def test_solvers_plan_on_the_domain(domain, solver):
+    planner = make_solver(solver, domain, num_sims=60) if solver != "random" else make_solver(solver, domain)
+    action, info = planner.plan(initial_belief(domain), np.random.default_rng(1))
+    domain.action_schema.validate(action)
+
+
+def test_belief_file_round_trip(tmp_path):
+    belief = cabinet_belief({"object": "fixture"})
+    loaded = KinematicBelief.load(belief.save(tmp_path / "belief.npz"))
+    assert loaded.meta["object"] == "fixture" and np.array_equal(loaded.joint_type, belief.joint_type)
+    with pytest.raises(FileNotFoundError, match="pipeline.belief"):
+        KinematicBelief.load(tmp_path / "missing.npz")
