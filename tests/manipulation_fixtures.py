@@ -43,11 +43,11 @@ def cabinet_belief(meta: dict | None = None) -> KinematicBelief:
     joint_type = np.array([[0, 1], [0, 1], [1, 1], [0, 1]])
     axis = np.zeros((m, 2, 3))
     origin = np.zeros((m, 2, 3))
-    axis[:, 1] = [0, 0, -1.0]  # door: hinge at y = 0.1, opening towards the camera (-x) for positive angles
+    axis[:, 1] = [0, 0, 1.0]  # door: hinge at y = 0.1, opening towards the camera (-x) for positive angles
     origin[:, 1] = [0, 0.1, 0.3]
     axis[0, 0], axis[1, 0], axis[3, 0] = tilted(0), tilted(30), tilted(8)
     origin[[0, 1, 3], 0] = [0, 0.3, 0.6]
-    axis[2, 0], origin[2, 0] = [0, 0, -1.0], [0, 0.1, 0.6]
+    axis[2, 0], origin[2, 0] = [0, 0, 1.0], [0, 0.1, 0.6]
     lower = np.zeros((m, 2))
     upper = np.where(joint_type == 0, 0.3, np.pi / 2)
     k, ext = _camera()

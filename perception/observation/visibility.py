@@ -53,26 +53,53 @@ class VisibilityConfig:
     changes by several centimetres across the splat, does not hide itself."""
 
 
+def zbuffer(points: np.ndarray, camera: PinholeCamera, splat_radius: int = 1) -> np.ndarray:
+    """(H, W) nearest depth (metres along the axis) of ``points`` (N, 3) world per pixel, each point covering
+    (2 r + 1)^2 pixels; inf where no point projects."""
+    rows, cols, z = camera.project(np.asarray(points, dtype=np.float64).reshape(-1, 3))
+    inside = (z > 1e-6) & (rows >= 0) & (rows < camera.height) & (cols >= 0) & (cols < camera.width)
+    zbuf = np.full(camera.height * camera.width, np.inf)
+    np.minimum.at(zbuf, rows[inside] * camera.width + cols[inside], z[inside])
+    zbuf = zbuf.reshape(camera.height, camera.width)
+    if splat_radius > 0:
+        zbuf = minimum_filter(zbuf, size=2 * splat_radius + 1, mode="constant", cval=np.inf)
+    return zbuf
+
+
+def in_front(points: np.ndarray, zbuf: np.ndarray, camera: PinholeCamera,
+             config: VisibilityConfig = VisibilityConfig()) -> np.ndarray:
+    """(N,) bool: ``points`` (N, 3) world inside the image, in front of the camera and not behind ``zbuf``
+    (within the configured tolerances)."""
+    rows, cols, z = camera.project(np.asarray(points, dtype=np.float64).reshape(-1, 3))
+    inside = (z > 1e-6) & (rows >= 0) & (rows < camera.height) & (cols >= 0) & (cols < camera.width)
+    out = np.zeros(len(z), bool)
+    tolerance = config.depth_tolerance + config.footprint_tolerance * z[inside] / float(camera.intrinsics[0, 0])
+    out[inside] = z[inside] <= zbuf[rows[inside], cols[inside]] + tolerance
+    return out
+
+
 def visible_mask(points: np.ndarray, camera: PinholeCamera, config: VisibilityConfig = VisibilityConfig(),
                  occluders: np.ndarray | None = None) -> np.ndarray:
     """(N,) bool: which of ``points`` (N, 3) world lie in the image, in front of the camera, and not behind
     the z-buffer of ``points`` together with ``occluders`` (M, 3) world."""
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     every = points if occluders is None or len(occluders) == 0 else np.concatenate([points, occluders])
-    rows, cols, z = camera.project(every)
-    inside = (z > 1e-6) & (rows >= 0) & (rows < camera.height) & (cols >= 0) & (cols < camera.width)
-    zbuf = np.full(camera.height * camera.width, np.inf)
-    np.minimum.at(zbuf, rows[inside] * camera.width + cols[inside], z[inside])
-    zbuf = zbuf.reshape(camera.height, camera.width)
-    if config.splat_radius > 0:
-        zbuf = minimum_filter(zbuf, size=2 * config.splat_radius + 1, mode="constant", cval=np.inf)
-    n = len(points)
-    rows, cols, z, inside = rows[:n], cols[:n], z[:n], inside[:n]
-    out = np.zeros(n, bool)
-    focal = float(camera.intrinsics[0, 0])
-    front = zbuf[rows[inside], cols[inside]]
-    tolerance = config.depth_tolerance + config.footprint_tolerance * z[inside] / focal
-    out[inside] = z[inside] <= front + tolerance
+    return in_front(points, zbuffer(every, camera, config.splat_radius), camera, config)
+
+
+def moved_visible_mask(points: np.ndarray, moved: np.ndarray, camera: PinholeCamera,
+                       config: VisibilityConfig = VisibilityConfig()) -> np.ndarray:
+    """(N,) bool visibility after some of ``points`` (N, 3) world moved (``moved`` (N,) bool): an unmoved
+    point, seen before, stays seen unless a moved point now lies in front of it; a moved point is seen
+    unless anything lies in front of it. Unmoved points never hide each other, so a sparse (voxelised)
+    cloud does not hide its own grazing surfaces."""
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    moved = np.asarray(moved, bool)
+    out = np.ones(len(points), bool)
+    if not moved.any():
+        return out
+    out[~moved] = in_front(points[~moved], zbuffer(points[moved], camera, config.splat_radius), camera, config)
+    out[moved] = in_front(points[moved], zbuffer(points, camera, config.splat_radius), camera, config)
     return out
 
 

@@ -28,7 +28,10 @@ from planning.solvers.common import (
     require_heuristic,
     validate_common,
 )
-from planning.solvers.tree import ActionNode, BeliefNode, select_action, tree_stats
+from planning.solvers.tree import ActionNode, BeliefNode, most_visited, select_action, tree_stats
+
+
+FINAL_ACTIONS = ("q", "visits")
 
 
 @dataclass(frozen=True)
@@ -61,6 +64,13 @@ class POMCPOWConfig:
     """Hierarchical Progressive Widening: discrete choices by UCB, then widening of continuous parameters."""
     observation_samples: int = 8
     """Observations drawn to estimate a belief-dependent reward's expectation E_o[.] (when one is used)."""
+    backup: str = "mean"
+    """Value a belief node passes up: ``mean`` the simulation's return (POMCP); ``max`` its best action's
+    value (max at decisions, mean over observations), which keeps deep exploration of a good branch from
+    diluting it below fresh, optimistically rolled-out siblings."""
+    final_action: str = "q"
+    """How the root action is chosen: ``q`` the highest value estimate; ``visits`` the most simulated (robust
+    under widening, where a fresh child seen once by a rollout can carry an optimistic value)."""
 
     def __post_init__(self) -> None:
         SearchBudget(self.num_sims, self.max_seconds)
@@ -69,6 +79,10 @@ class POMCPOWConfig:
         if self.observation_samples < 1:
             raise ValueError(f"{name}.observation_samples must be >= 1, got {self.observation_samples}")
         check_rollout(name, self.rollout)
+        if self.backup not in ("mean", "max"):
+            raise ValueError(f"{name}.backup={self.backup!r}, expected mean or max")
+        if self.final_action not in FINAL_ACTIONS:
+            raise ValueError(f"{name}.final_action={self.final_action!r}, expected one of {FINAL_ACTIONS}")
         for field in ("k_action", "k_obs"):
             if not getattr(self, field) > 0:
                 raise ValueError(f"{name}.{field} must be > 0, got {getattr(self, field)}")
@@ -119,7 +133,10 @@ class POMCPOW:
             state = belief.particles[frng.choice_index(cumulative)]
             deepest = max(deepest, self._simulate(state, root, frng))
             sims += 1
-        best = max((a for a in root.actions if a.n > 0), key=lambda a: a.q)
+        if self.config.final_action == "visits":
+            best = most_visited(root, len(self.schema.discrete))
+        else:
+            best = max((a for a in root.actions if a.n > 0), key=lambda a: a.q)
         info = {"simulations": sims, "seconds": time.perf_counter() - t0, "depth_reached": deepest}
         info.update(tree_stats(root))
         info["chosen_bonus"] = best.bonus or 0.0
@@ -146,6 +163,7 @@ class POMCPOW:
                 value = self._rollout(state, cfg.max_depth - depth, rng)
                 break
             node = onode
+        max_backup = cfg.backup == "max"
         for bnode, anode, reward in reversed(path):
             value = reward + anode.bonus + gamma * value  # domain reward plus the belief-dependent reward
             bnode.n += 1
@@ -155,6 +173,8 @@ class POMCPOW:
                 for stat in anode.prefix_stats:
                     stat[0] += 1
                     stat[1] += (value - stat[1]) / stat[0]
+            if max_backup:  # the belief node's value is its best action's, not this simulation's return
+                value = max(a.q for a in bnode.actions if a.n > 0)
         return depth
 
     def _transition(self, node: BeliefNode, anode: ActionNode, state, rng: FastRandom):

@@ -153,6 +153,20 @@ def _select_hpw(search, node: BeliefNode, rng) -> ActionNode:
     return _ucb_action(children, parent_n, search.c)
 
 
+def most_visited(root: BeliefNode, num_choices: int) -> ActionNode:
+    """The root's most simulated action (ties by value). Under HPW the discrete prefix is chosen first by its
+    own visit count, so a controller whose visits are spread over many continuous children still counts
+    as a whole."""
+    key = lambda a: (a.n, a.q)  # noqa: E731
+    if root.hpw:
+        prefixes = [p for p in root.hpw if p and p[0] != "continuous" and len(p) == num_choices]
+        prefix = max(prefixes, key=lambda p: tuple(root.hpw[p]))
+        children = [a for a in root.hpw.get(("continuous", prefix), []) if a.n > 0]
+        if children:
+            return max(children, key=key)
+    return max((a for a in root.actions if a.n > 0), key=key)
+
+
 def tree_stats(root: BeliefNode) -> dict[str, Any]:
     """Counts for ``plan()`` info: tree size, root visit counts and value estimates."""
     size, stack = 0, [root]

@@ -12,6 +12,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from manipulation_fixtures import cabinet_belief  # noqa: E402
 
 from perception.belief.particles import KinematicBelief  # noqa: E402
+from planning.core.belief import ParticleBelief  # noqa: E402
 from planning.domains.manipulation.domain import ManipulationConfig, ManipulationPOMDP  # noqa: E402
 from planning.domains.manipulation.episode import initial_belief  # noqa: E402
 from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, Joint, deviation, follow  # noqa: E402
@@ -114,3 +115,23 @@ def test_belief_file_round_trip(tmp_path):
     assert loaded.meta["object"] == "fixture" and np.array_equal(loaded.joint_type, belief.joint_type)
     with pytest.raises(FileNotFoundError, match="pipeline.belief"):
         KinematicBelief.load(tmp_path / "missing.npz")
+
+
+def test_max_backup_prefers_finishing_over_free_pulls(domain):
+    """After the drawer is open, Pick (then Place) beats a pull that changes nothing. With mean backups the
+    deeply explored Pick branch averages below fresh, optimistically rolled-out pulls; max backups and the
+    most visited root action fix that (the plan stage's search settings)."""
+    rng = np.random.default_rng(0)
+    opened = [domain.step(domain.initial_state(i), open_action(domain, 0), rng).next_state for i in (0, 3)]
+    settings = dict(num_sims=300, max_depth=10, rollout="heuristic", hpw=True, backup="max", final_action="visits")
+    for seed in range(3):
+        planner = make_solver("pomcpow", domain, **settings)
+        action, _ = planner.plan(ParticleBelief(opened), np.random.default_rng(seed))
+        assert action[0] == "Pick"
+
+
+def test_search_option_validation():
+    with pytest.raises(ValueError, match="backup"):
+        make_solver("pomcpow", ManipulationPOMDP(cabinet_belief()), backup="median")
+    with pytest.raises(ValueError, match="final_action"):
+        make_solver("strug", ManipulationPOMDP(cabinet_belief()), final_action="best")

@@ -14,7 +14,7 @@ import numpy as np
 
 from perception.observation.likelihood import ObservationModel, ObservationModelConfig, gaussian_log_density
 from perception.observation.scene import PredictedScene
-from perception.observation.visibility import PinholeCamera, VisibilityConfig, seen_before_mask, visible_mask
+from perception.observation.visibility import PinholeCamera, VisibilityConfig, moved_visible_mask, seen_before_mask
 from planning.core.belief import ParticleBelief
 from planning.domains.manipulation.domain import ManipulationPOMDP
 from planning.domains.manipulation.kinematics import move
@@ -35,21 +35,24 @@ class CloudUpdater:
 
     def __init__(self, domain: ManipulationPOMDP, camera: PinholeCamera, before_depth: np.ndarray,
                  observation: ObservationModelConfig = ObservationModelConfig(),
-                 visibility: VisibilityConfig = VisibilityConfig()):
+                 visibility: VisibilityConfig = VisibilityConfig(),
+                 amount_fractions: tuple[float, ...] = (0.0, 0.25, 0.5, 0.7, 0.8, 0.9, 1.0, 1.1)):
         self.domain, self.camera, self.before_depth = domain, camera, before_depth
         self.model, self.visibility = ObservationModel(observation), visibility
+        self.amount_fractions = amount_fractions
 
     def predicted_cloud(self, state) -> np.ndarray:
         """(n, 3) world points particle ``state`` predicts the execution camera sees."""
         model = self.domain.model
         belief, i, q = model.belief, state[0], state[1]
-        points = belief.points.copy()
+        points, moved = belief.points.copy(), np.zeros(len(belief.points), bool)
         for k in range(model.num_links):
             dq = q[k] - model.current[i, k]
             if abs(dq) > 1e-9:
                 seg = belief.segments[k]
                 points[seg] = move(model.joints[i][k], dq, points[seg])
-        return points[visible_mask(points, self.camera, self.visibility)]
+                moved |= seg
+        return points[moved_visible_mask(points, moved, self.camera, self.visibility)]
 
     def cloud_log_likelihood(self, cloud: np.ndarray, states: list) -> tuple[np.ndarray, np.ndarray]:
         """(P,) log-likelihoods and (P,) distances (m) of ``cloud`` (N, 3) world for each next state."""
@@ -64,13 +67,31 @@ class CloudUpdater:
         distances[np.array(alive)] = self.model.distances(observed, scene)
         return gaussian_log_density(distances, self.model.config.sigma), distances
 
+    def amount_candidates(self, before, after, link: int) -> list:
+        """States like ``after`` whose ``link`` moved by each of ``amount_fractions`` of the predicted motion
+        from ``before`` (the compliant hand's lag makes the real amount uncertain; it is a nuisance the
+        update maximises over, and the particle keeps the amount that explains the cloud best)."""
+        q0, q1 = before[1][link], after[1][link]
+        out = []
+        for f in self.amount_fractions:
+            q = after[1][:link] + (q0 + f * (q1 - q0),) + after[1][link + 1:]
+            out.append((after[0], q) + tuple(after[2:]))
+        return out
+
     def update(self, belief: ParticleBelief, action, obs, rng) -> tuple[ParticleBelief, CloudUpdateInfo]:
         """Advance every particle by ``action`` and weight it by ``obs``; a depleted update (no particle
         explains ``obs``) keeps the prior weights and says so in the info."""
         states = [self.domain.step(s, action, rng).next_state for s in belief.particles]
         distances = None
         if obs[0] == "cloud":
-            loglik, distances = self.cloud_log_likelihood(obs[1], states)
+            link = int(action[0].split(":")[1])
+            options = [self.amount_candidates(b, a, link) for b, a in zip(belief.particles, states)]
+            flat = [c for group in options for c in group]
+            loglik, distances = self.cloud_log_likelihood(obs[1], flat)
+            loglik, distances = loglik.reshape(len(states), -1), distances.reshape(len(states), -1)
+            best = loglik.argmax(axis=1)
+            states = [group[b] for group, b in zip(options, best)]
+            loglik, distances = loglik[np.arange(len(states)), best], distances[np.arange(len(states)), best]
             loglik = np.where([s[4] for s in states], -np.inf, loglik)  # predicted the episode to end
         else:
             loglik = np.array([self.domain.obs_log_likelihood(obs, s, action) for s in states])

@@ -73,5 +73,5 @@ def run_judged_episode(domain: ManipulationPOMDP, planner, judge: SapienJudge, a
         out.update_seconds.append(time.perf_counter() - t0)
         out.depletions += int(info.depleted)
         if closest_particle is not None:
-            out.true_particle_weight.append(float(belief.probabilities()[closest_particle]))
+            out.true_particle_weight.append(float(belief.probabilities[closest_particle]))
     return out

@@ -32,6 +32,22 @@ def camera_pose(extrinsics: np.ndarray) -> sapien.Pose:
     return sapien.Pose(mat)
 
 
+def candidate_link_names(world: CabinetWorld, frame: Frame, belief) -> list[str]:
+    """Per candidate link of ``belief``, the true link most of its points project onto in ``frame``
+    (segmentation); the root link when none does."""
+    ids = frame.entity_ids
+    names = world.segmentation_ids()
+    rows, cols, z = _project(frame, belief.points)
+    inside = (z > 0) & (rows >= 0) & (rows < ids.shape[0]) & (cols >= 0) & (cols < ids.shape[1])
+    root = world.articulation.get_root().name
+    out = []
+    for seg in belief.segments:
+        hit = [names.get(int(i)) for i in ids[rows[seg & inside], cols[seg & inside]]]
+        hit = [h for h in hit if h is not None]
+        out.append(max(set(hit), key=hit.count) if hit else root)
+    return out
+
+
 def object_cloud(frame: Frame, table_top: float, margin: float = 0.005) -> np.ndarray:
     """(N, 3) float64 world points of ``frame`` above the table top (the object), metres."""
     points, _ = frame.points_world()
@@ -62,23 +78,9 @@ class SapienJudge:
         self.camera.set_pose(camera_pose(belief.extrinsics[0]))
         self.target_link_name = target_link_name
         self.first = self.camera.capture()
-        self.link_of = self._map_links(self.first)
+        self.link_of = candidate_link_names(world, self.first, belief)
         self.rest = {name: pose for name, pose in world.link_poses().items()}
         self.held = False
-
-    def _map_links(self, frame: Frame) -> list[str]:
-        """Per candidate link, the true link name most of its points project onto (the base if none)."""
-        ids = frame.entity_ids
-        names = self.world.segmentation_ids()
-        rows, cols, z = _project(frame, self.domain.model.belief.points)
-        inside = (z > 0) & (rows >= 0) & (rows < ids.shape[0]) & (cols >= 0) & (cols < ids.shape[1])
-        root = self.world.articulation.get_root().name
-        out = []
-        for seg in self.domain.model.belief.segments:
-            hit = [names.get(int(i)) for i in ids[rows[seg & inside], cols[seg & inside]]]
-            hit = [h for h in hit if h is not None]
-            out.append(max(set(hit), key=hit.count) if hit else root)
-        return out
 
     def _current(self, link_name: str, point: np.ndarray) -> np.ndarray:
         """Where a point that lay on ``link_name`` in the first view is now (world)."""

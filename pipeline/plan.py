@@ -1,0 +1,170 @@
+"""Plan stage: judged manipulation episodes (Table I's robotics columns) for one solver on one task.
+
+    python -m pipeline.plan task=open_drawer solver=strug episodes=10
+    python -m pipeline.plan -m task=shelf,open_drawer,open_door solver=random,pomcp,pomcpow,strug
+    python -m pipeline.plan belief=detector detector_checkpoint=<ckpt>   # the trained detector's belief
+
+Each episode builds a held-out object of the task's family, views it, builds the belief, plans with the
+solver on the belief's particles (kinematic backend), executes each action in SAPIEN physics on the true
+object and updates the belief on the camera's cloud. Writes ``episodes.jsonl`` (resumable: finished
+episodes of the same config are kept), ``results.json`` (the evaluate stage's keys, so ``pipeline.table``
+reads it) and ``config.yaml``.
+"""
+# No ``from __future__ import annotations``: the schemas are pickled into joblib workers.
+import dataclasses
+import json
+import logging
+import math
+import sys
+from pathlib import Path
+from typing import Any, Optional
+
+import hydra
+import numpy as np
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, DictConfig, OmegaConf
+from tqdm import tqdm
+
+import pipeline  # noqa: F401  (registers ${repo_root:})
+from pipeline.config_schema import register_configs
+from pipeline.evaluate import _load_finished, _write_atomic, config_fingerprint
+from pipeline.hydra_setup import dataclass_with_tuples, schema_of
+from perception.belief.oracle import OracleConfig
+from perception.world.camera import CameraConfig
+from planning.domains.manipulation.domain import ManipulationConfig
+from planning.domains.manipulation.episode import run_judged_episode
+from planning.domains.manipulation.experiment import EpisodeSetupConfig, PerceptionMiss, setup_episode
+from planning.solvers.registry import make_solver, solver_config
+
+log = logging.getLogger(__name__)
+CameraSchema = schema_of(CameraConfig, "CameraSchema", __name__)
+OracleSchema = schema_of(OracleConfig, "OracleSchema", __name__)
+DomainSchema = schema_of(ManipulationConfig, "DomainSchema", __name__)
+_SETUP = EpisodeSetupConfig()
+
+
+@dataclasses.dataclass
+class PlanSchema:
+    paths: Any = MISSING
+    solver: Any = MISSING
+    task: str = "open_drawer"
+    episodes: int = 10
+    seed: int = 0
+    object_seed: int = _SETUP.object_seed
+    belief: str = _SETUP.belief
+    detector_checkpoint: Optional[str] = None
+    num_particles: int = OracleConfig.num_particles
+    camera: CameraSchema = dataclasses.field(default_factory=CameraSchema)
+    oracle: OracleSchema = dataclasses.field(default_factory=OracleSchema)
+    domain: DomainSchema = dataclasses.field(default_factory=DomainSchema)
+    search: Any = dataclasses.field(default_factory=dict)
+    objects_dir: str = MISSING
+    out_dir: str = MISSING
+    resume: bool = True
+    progress: bool = True
+
+
+register_configs()
+ConfigStore.instance().store(name="plan_schema", node=PlanSchema)
+
+
+def _setup_config(c: dict) -> EpisodeSetupConfig:
+    oracle = dataclass_with_tuples(OracleConfig, {**c["oracle"], "num_particles": c["num_particles"]})
+    return EpisodeSetupConfig(c["object_seed"], c["belief"], dataclass_with_tuples(CameraConfig, c["camera"]), oracle)
+
+
+def _belief_builder(c: dict):
+    if c["belief"] != "detector":
+        return None
+    from pipeline.belief import detector_belief_builder  # the detector path needs torch and a checkpoint
+
+    return detector_belief_builder(c)
+
+
+def solver_settings(c: dict) -> tuple[str, dict]:
+    """(name, settings): the solver's node with ``search.*`` applied to the fields its
+    config has (one search setup for every solver of a study; the budget stays ``solver.num_sims``)."""
+    solver = dict(c["solver"])
+    name = solver.pop("name")
+    fields = {f.name for f in dataclasses.fields(solver_config(name))}
+    solver.update({k: v for k, v in c["search"].items() if k in fields})
+    return name, solver
+
+
+def run_one(c: dict, episode: int, builder) -> dict[str, Any]:
+    """Episode ``episode`` as a JSON-ready record."""
+    setup_rng = np.random.default_rng(np.random.SeedSequence([c["seed"], episode, 0]))
+    agent_rng = np.random.default_rng(np.random.SeedSequence([c["seed"], episode, 1]))
+    domain_cfg = dataclass_with_tuples(ManipulationConfig, {**c["domain"], "task": c["task"]})
+    try:
+        ep = setup_episode(c["task"], episode, _setup_config(c), domain_cfg, Path(c["objects_dir"]), setup_rng, builder)
+    except PerceptionMiss as err:
+        log.warning("episode %d: %s (recorded as a perception miss, return 0)", episode, err)
+        return {"episode": episode, "perception_miss": True, "discounted_return": 0.0, "undiscounted_return": 0.0,
+                "steps": 0, "success": False, "dragged": False, "simulations": 0, "planning_seconds": 0.0,
+                "depletions": 0, "error": str(err)}
+    name, settings = solver_settings(c)
+    planner = make_solver(name, ep.domain, **settings)
+    out = run_judged_episode(ep.domain, planner, ep.judge, agent_rng, closest_particle=ep.closest_particle)
+    return {"episode": episode, "perception_miss": False, "object": ep.world.desc.name, "target": ep.target_link_name,
+            "discounted_return": out.discounted_return, "undiscounted_return": out.undiscounted_return,
+            "steps": out.steps, "success": out.success, "dragged": out.dragged,
+            "actions": [[str(v) if isinstance(v, str) else round(float(v), 4) for v in a] for a in out.actions],
+            "base_displacements": out.base_displacements, "true_particle_weight": out.true_particle_weight,
+            "decision_seconds": out.planning_seconds, "update_seconds": out.update_seconds,
+            "planning_seconds": float(sum(out.planning_seconds)), "simulations": 0, "depletions": out.depletions,
+            "num_particles": ep.belief.num_particles, "num_links": ep.belief.num_links}
+
+
+def summarize(records: list[dict]) -> dict[str, Any]:
+    returns = np.array([r["discounted_return"] for r in records])
+    decisions = [s for r in records for s in r.get("decision_seconds", [])]
+    n = len(returns)
+    return {"mean": float(returns.mean()), "stderr": float(returns.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0,
+            "returns": returns.tolist(), "success_rate": float(np.mean([r["success"] for r in records])),
+            "drag_rate": float(np.mean([r["dragged"] for r in records])),
+            "perception_misses": int(sum(r["perception_miss"] for r in records)),
+            "mean_steps": float(np.mean([r["steps"] for r in records])),
+            "mean_decision_seconds": float(np.mean(decisions)) if decisions else 0.0,
+            "max_decision_seconds": float(np.max(decisions)) if decisions else 0.0}
+
+
+def run(cfg: DictConfig) -> dict[str, Any]:
+    """Run (or finish) ``cfg.episodes`` judged episodes and write the results under ``cfg.out_dir``."""
+    c = OmegaConf.to_container(cfg, resolve=True)
+    fingerprint = config_fingerprint({k: v for k, v in c.items() if k not in ("out_dir", "objects_dir")})
+    out = Path(c["out_dir"])
+    out.mkdir(parents=True, exist_ok=True)
+    _write_atomic(out / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
+    finished = _load_finished(out / "episodes.jsonl", fingerprint) if c["resume"] else {}
+    _write_atomic(out / "episodes.jsonl", "".join(json.dumps({**finished[i], "fingerprint": fingerprint}) + "\n"
+                                                  for i in sorted(finished)))
+    builder = _belief_builder(c)
+    label = f"{c['solver']['name']} on {c['task']}"
+    with open(out / "episodes.jsonl", "a") as logf, tqdm(total=c["episodes"], initial=len(finished), desc=label,
+                                                         unit="ep", disable=not c["progress"], file=sys.stderr) as bar:
+        for e in range(c["episodes"]):
+            if e in finished:
+                continue
+            finished[e] = run_one(c, e, builder)
+            logf.write(json.dumps({**finished[e], "fingerprint": fingerprint}) + "\n")
+            logf.flush()
+            bar.update(1)
+            bar.set_postfix(mean=f"{np.mean([finished[i]['discounted_return'] for i in finished]):.2f}")
+    records = [finished[i] for i in range(c["episodes"])]
+    results = {"domain": c["task"], "solver": c["solver"]["name"], "episodes": c["episodes"], "seed": c["seed"],
+               "num_sims": c["solver"].get("num_sims"), "belief": c["belief"], **summarize(records),
+               "fingerprint": fingerprint, "config": c}
+    _write_atomic(out / "results.json", json.dumps(results, indent=2) + "\n")
+    log.info("%s: mean %.2f +- %.2f, success %.2f, drag %.2f, decision %.2f s", label, results["mean"],
+             results["stderr"], results["success_rate"], results["drag_rate"], results["mean_decision_seconds"])
+    return results
+
+
+@hydra.main(config_path="../conf", config_name="plan", version_base="1.3")
+def main(cfg: DictConfig) -> dict[str, Any]:
+    return run(cfg)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,90 @@
+"""One judged manipulation episode from scratch: object, world, views, belief, task, domain, judge.
+
+The object of episode ``e`` is the generator's seed ``object_seed + e`` of the task's family (held-out
+seeds by default: the detector trains on seeds below 100000). The belief is either the detector's
+(``perception.belief.build``, with the configured noise) or the oracle's (truth plus structured errors,
+the perception-free ablation). The target link is drawn among the true links of the task's kind that some
+candidate link of the belief covers; a target no candidate covers is a perception miss.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from perception.assets.generator import generate_object
+from perception.assets.layout import GeneratorConfig
+from perception.assets.loader import load_partnet_mobility
+from perception.belief.oracle import OracleConfig, oracle_belief
+from perception.belief.particles import KinematicBelief
+from perception.world.camera import CameraConfig, HeadCamera
+from perception.world.scene import CabinetWorld, SceneConfig
+from perception.world.views import sample_view
+from planning.domains.manipulation.domain import ManipulationConfig, ManipulationPOMDP
+from planning.domains.manipulation.judge import SapienJudge, candidate_link_names
+
+TASK_FAMILY = {"shelf": "mixed", "open_drawer": "drawers", "open_door": "doors"}
+TASK_JOINT = {"open_drawer": "prismatic", "open_door": "revolute"}
+
+
+@dataclass(frozen=True)
+class EpisodeSetupConfig:
+    """Where an episode's object and belief come from."""
+
+    object_seed: int = 100000
+    """Generator seed of episode 0's object; episode e uses object_seed + e."""
+    belief: str = "oracle"
+    """oracle (truth + structured errors) or detector (the trained detector with its noise model)."""
+    camera: CameraConfig = field(default_factory=lambda: CameraConfig(width=128, height=128))
+    oracle: OracleConfig = field(default_factory=OracleConfig)
+
+    def __post_init__(self) -> None:
+        if self.belief not in ("oracle", "detector"):
+            raise ValueError(f"EpisodeSetupConfig.belief={self.belief!r}, expected oracle or detector")
+
+
+@dataclass
+class EpisodeSetup:
+    world: CabinetWorld
+    belief: KinematicBelief
+    domain: ManipulationPOMDP
+    judge: SapienJudge
+    target_link_name: str | None
+    closest_particle: int | None
+
+
+class PerceptionMiss(RuntimeError):
+    """The belief has no candidate link on the task's target (nothing to plan with)."""
+
+
+def object_description(task: str, seed: int, objects_dir: Path):
+    family = TASK_FAMILY[task]
+    return load_partnet_mobility(generate_object(GeneratorConfig(family=family), seed, objects_dir))
+
+
+def setup_episode(task: str, episode: int, setup: EpisodeSetupConfig, domain_config: ManipulationConfig,
+                  objects_dir: Path, rng: np.random.Generator, belief_builder=None) -> EpisodeSetup:
+    """Build everything episode ``episode`` needs; ``belief_builder(world, camera, rng) -> KinematicBelief``
+    replaces the oracle (the detector path supplies one)."""
+    desc = object_description(task, setup.object_seed + episode, objects_dir)
+    world = CabinetWorld(desc, SceneConfig())
+    camera = HeadCamera(world.scene, setup.camera)
+    camera.set_pose(sample_view(world, setup.camera, rng))
+    if belief_builder is None:
+        belief = oracle_belief(world, camera.capture(), setup.oracle, rng)
+    else:
+        belief = belief_builder(world, camera, rng)
+    names = candidate_link_names(world, camera.capture(), belief)
+    target_name, target = None, 0
+    if task != "shelf":
+        kinds = {j.child: ("revolute" if j.type == "continuous" else j.type) for j in desc.movable_joints}
+        options = [(k, n) for k, n in enumerate(names) if kinds.get(n) == TASK_JOINT[task]]
+        if not options:
+            raise PerceptionMiss(f"{desc.name}: no candidate link covers a {TASK_JOINT[task]} link ({names})")
+        target, target_name = options[int(rng.integers(len(options)))]
+    config = ManipulationConfig(**{**domain_config.__dict__, "task": task, "target_link": target})
+    domain = ManipulationPOMDP(belief, config)
+    judge = SapienJudge(world, domain, target_name)
+    closest = 0 if belief.meta.get("source") == "oracle" else None
+    return EpisodeSetup(world, belief, domain, judge, target_name, closest)
