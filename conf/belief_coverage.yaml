@@ -1,0 +1,17 @@
+# Belief coverage study: num_objects held-out generated objects (object.seed, object.seed + 1, ...), every
+# movable link the target in turn; coverage.json with and without geometric proposals (compare_fractions).
+# Same groups and defaults as conf/belief.yaml; coverage.* from perception.belief.coverage.CoverageConfig.
+defaults:
+  - belief_coverage_schema
+  - paths: default
+  - hydra: default
+  - object: mixed
+  - camera: head
+  - _self_
+
+object:
+  seed: 100000  # held-out generator seeds (the detector trained on seeds from 0)
+checkpoint: ${paths.data_dir}/detector/rcnn_r18_small_det_train_seed0
+objects_dir: ${paths.data_dir}/belief/objects
+out_dir: ${paths.data_dir}/belief_coverage/${object.name}_seed${object.seed}_n${num_objects}
+draw: false

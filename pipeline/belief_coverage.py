@@ -1,0 +1,169 @@
+"""Belief coverage: how often the true joint of a task's target link is among the belief's particles.
+
+    python -m pipeline.belief_coverage                                 # 10 held-out mixed objects, seeds 100000..
+    python -m pipeline.belief_coverage num_objects=30 object.seed=100100 compare_fractions=[0.0,1.0]
+    python -m pipeline.belief_coverage real_assets=[41083,40147,24644]  # also the real PartNet-Mobility folders
+
+Every movable link of every object is taken as the task's target in turn. A link is covered when a particle's
+joint of a candidate link whose segment overlaps the link's observed points (IoU >= coverage.segment_iou)
+has its type, an axis within coverage.angle_deg (sign-insensitive) and, if revolute, passes within
+coverage.origin_distance of its true origin (``perception.belief.coverage``). The true joints are read from
+the object's description at the observed (closed) pose. Each object's detections are sampled once; the
+particles are then drawn for ``belief.geometric_fraction`` and for each of ``compare_fractions`` (0: the
+detector's hypotheses only) from the same stream. Writes ``out_dir/coverage.json``.
+"""
+import dataclasses
+import json
+import os
+import time
+from pathlib import Path
+
+import hydra
+import numpy as np
+from hydra.core.config_store import ConfigStore
+from omegaconf import OmegaConf
+
+import pipeline  # noqa: F401
+from pipeline.belief import BeliefRunner, BeliefStageSchema
+from pipeline.hydra_setup import schema_of, write_config
+from perception.belief.config import BeliefError
+from perception.belief.coverage import CoverageConfig
+
+CoverageSchema = schema_of(CoverageConfig, "CoverageSchema", __name__)
+
+
+@dataclasses.dataclass
+class BeliefCoverageSchema(BeliefStageSchema):
+    coverage: CoverageSchema = dataclasses.field(default_factory=CoverageSchema)
+    num_objects: int = 10  # generated objects object.seed, object.seed + 1, ...
+    compare_fractions: list = dataclasses.field(default_factory=lambda: [0.0, 1.0])
+    real_assets: list = dataclasses.field(default_factory=list)  # PartNet-Mobility ids under paths.assets_dir
+
+
+ConfigStore.instance().store(name="belief_coverage_schema", node=BeliefCoverageSchema)
+
+
+def _object_record(runner: BeliefRunner, object_seed: int, fractions: list[float], coverage: CoverageConfig) -> dict:
+    from perception.belief.build import belief_from_observation
+    from perception.belief.coverage import link_coverage
+    from perception.belief.observe import true_joints
+
+    start = time.perf_counter()
+    world, frames, rngs = runner.world_and_views(object_seed)
+    truths = true_joints(world)
+    render_seconds = time.perf_counter() - start
+    try:
+        obs = runner.detect(frames, rngs[1])
+    except BeliefError as err:  # no belief: every link of the object counts as not covered
+        miss = {"covered": False, "covered_any_segment": False, "matching_fraction": 0.0, "covered_by": {}}
+        return {"object": world.desc.name, "object_seed": object_seed, "error": str(err),
+                "links": [{"link": t.link, "joint": t.joint, "type": t.type, "observed": None, "segment_found": False,
+                           "best_iou": 0.0, "by_fraction": {str(f): miss for f in fractions}} for t in truths]}
+    obs.seconds = {"world_and_views": render_seconds, **obs.seconds}
+    state = rngs[2].bit_generator.state
+    per_fraction = {}
+    for f in fractions:
+        rngs[2].bit_generator.state = state  # the same particle stream for every fraction
+        config = dataclasses.replace(runner.config, geometric_fraction=float(f))
+        belief = belief_from_observation(obs, config, rngs[2])
+        per_fraction[str(f)] = [link_coverage(belief, t, obs.cloud.entity == t.entity, coverage) for t in truths]
+    first = per_fraction[str(fractions[0])]  # segment facts do not depend on the fraction
+    per_particle = ("covered", "covered_any_segment", "matching_fraction", "covered_by")
+    links = [{"link": t.link, "joint": t.joint, "type": t.type, "observed": first[i]["observed"],
+              "segment_found": first[i]["segment_found"], "best_iou": first[i]["best_iou"],
+              "by_fraction": {f: {key: v[i][key] for key in per_particle} for f, v in per_fraction.items()}}
+             for i, t in enumerate(truths)]
+    return {"object": world.desc.name, "object_seed": object_seed, "folder": str(world.desc.folder),
+            "candidate_links": obs.links.num_links, "points": obs.cloud.num_points,
+            "detections_per_view": obs.detections_per_view, "seconds": obs.seconds | {
+                "total": time.perf_counter() - start}, "links": links}
+
+
+def summarize(records: list[dict], fractions: list[float]) -> dict:
+    """Coverage per geometric fraction over every movable link (errors and unseen links count as misses)."""
+    links = [link for r in records for link in r["links"]]
+    missing = sum(1 for r in records if "error" in r)
+    out = {"objects": len(records), "objects_failed": missing, "links": len(links),
+           "links_observed": sum(bool(link["observed"]) for link in links),
+           "segment_found": float(np.mean([link["segment_found"] for link in links])) if links else 0.0,
+           "mean_seconds": {k: float(np.mean([r["seconds"][k] for r in records if "seconds" in r]))
+                            for k in next((r["seconds"] for r in records if "seconds" in r), {})},
+           "fractions": {}}
+    for f in map(str, fractions):
+        row = {"coverage": float(np.mean([link["by_fraction"][f]["covered"] for link in links])) if links else 0.0}
+        for kind in ("prismatic", "revolute"):
+            sel = [link for link in links if link["type"] == kind]
+            row[f"coverage_{kind}"] = float(np.mean([s["by_fraction"][f]["covered"] for s in sel])) if sel else None
+            row[f"links_{kind}"] = len(sel)
+        row["coverage_any_segment"] = float(np.mean([link["by_fraction"][f]["covered_any_segment"] for link in links])
+                                            ) if links else 0.0
+        row["matching_particle_fraction"] = float(np.mean([link["by_fraction"][f]["matching_fraction"]
+                                                           for link in links])) if links else 0.0
+        for source in ("detector", "geometry"):
+            row[f"covered_by_{source}"] = float(np.mean([link["by_fraction"][f]["covered_by"].get(source, False)
+                                                         for link in links])) if links else 0.0
+        out["fractions"][f] = row
+    return out
+
+
+def _fmt(x) -> str:
+    return "-" if x is None else f"{x:.2f}"
+
+
+def run(cfg) -> dict:
+    """Observe every object, sample its particles at each fraction, score them; write ``coverage.json``."""
+    out_dir = Path(cfg.out_dir)
+    write_config(cfg, out_dir, "belief_coverage_config.yaml")
+    coverage = CoverageConfig(**OmegaConf.to_container(cfg.coverage, resolve=True))
+    fractions = [float(cfg.belief.geometric_fraction)] + [float(f) for f in cfg.compare_fractions
+                                                           if float(f) != float(cfg.belief.geometric_fraction)]
+    runner = BeliefRunner(cfg)
+    start = time.perf_counter()
+    records = []
+    for i in range(int(cfg.num_objects)):
+        records.append(_object_record(runner, int(cfg.object.seed) + i, fractions, coverage))
+        r = records[-1]
+        print(f"object {i + 1}/{cfg.num_objects} seed {r['object_seed']}: " + (r.get("error") or " ".join(
+            f"{link['link']}({link['type'][0]}):{int(link['by_fraction'][str(fractions[0])]['covered'])}"
+            for link in r["links"])), flush=True)
+    result = {"checkpoint": str(runner.checkpoint), "coverage_config": dataclasses.asdict(coverage),
+              "fractions": fractions, "heldout": {"summary": summarize(records, fractions), "objects": records}}
+    if cfg.real_assets:
+        real_cfg = OmegaConf.merge(cfg, {"object": {"source": "partnet_mobility", "density": 100.0}})
+        real = []
+        for asset in cfg.real_assets:
+            real_cfg.object.path = str(Path(cfg.paths.assets_dir) / str(asset))
+            real_cfg.object.name = str(asset)
+            runner.cfg = real_cfg
+            real.append(_object_record(runner, int(cfg.object.seed), fractions, coverage))
+        runner.cfg = cfg
+        result["real"] = {"summary": summarize(real, fractions), "objects": real}
+    result["seconds"] = time.perf_counter() - start
+    tmp = out_dir / f".coverage.json.tmp-{os.getpid()}"
+    tmp.write_text(json.dumps(result, indent=1))
+    os.replace(tmp, out_dir / "coverage.json")
+    for name in ("heldout", "real"):
+        if name in result:
+            s = result[name]["summary"]
+            print(f"{name}: {s['objects']} objects ({s['objects_failed']} failed), {s['links']} movable links, "
+                  f"segment found {s['segment_found']:.2f}; mean seconds per object "
+                  + ", ".join(f"{k} {v:.2f}" for k, v in s["mean_seconds"].items()))
+            for f, row in s["fractions"].items():
+                kinds = ", ".join(f"{kind} {_fmt(row[f'coverage_{kind}'])} of {row[f'links_{kind}']}"
+                                  for kind in ("prismatic", "revolute"))
+                print(f"  geometric_fraction={f}: coverage {row['coverage']:.2f} ({kinds}); by detector hypotheses "
+                      f"{row['covered_by_detector']:.2f}, by geometric ones {row['covered_by_geometry']:.2f}")
+    print(f"wrote {out_dir / 'coverage.json'} ({result['seconds']:.1f} s)")
+    return result
+
+
+CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@hydra.main(config_path=CONF_DIR, config_name="belief_coverage", version_base="1.3")
+def main(cfg) -> None:
+    run(cfg)
+
+
+if __name__ == "__main__":
+    main()
