@@ -40,6 +40,7 @@ from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, deviat
 from planning.domains.manipulation.model import ArticulatedModel
 
 TASKS = ("shelf", "open_drawer", "open_door")
+BACKENDS = ("kinematic", "physics")
 PULLS = ("PullH", "PullV", "Push")
 OPENS = {"OpenDrawer": PRISMATIC, "OpenDoor": REVOLUTE}
 GRAVITY = 9.81
@@ -59,12 +60,15 @@ class ManipulationConfig:
     """Force limit of the hand during pulls, N: below the base's friction, so a wrong pull never drags it."""
     open_force: float = 150.0
     """Force limit of the Open controllers, N: enough for a stiff drawer, above the base's friction."""
-    base_mass: float = 12.0
-    """Mass of the object, kg (a 0.6 x 0.5 x 0.8 m cabinet of 250 kg/m^3 panels, PLATFORM.md)."""
+    base_mass: float = 6.5
+    """Mass of the object, kg: the median of the generated cabinets at the world's 250 kg/m^3 (4.2-15.3 kg over
+    drawers/doors seeds 0-3 and drawers 5); it sets the physics backend's weight on the table (was 12, a
+    0.6 x 0.5 x 0.8 m cabinet, which made that backend miss drags of light cabinets)."""
     base_friction: float = 0.5
     """Sliding friction coefficient between base and table (the world's ``SceneConfig.friction``)."""
-    slack: float = 0.01
-    """Deviation the grasp absorbs without moving the base, m."""
+    slack: float = 0.03
+    """Deviation the grasp absorbs without moving the base, m: the spring's stretch at the base's sliding
+    friction (~30-60 N / 2000 N/m); 0.03 fits the judge best (benchmarks/manipulation_backends.py; was 0.01)."""
     base_limit: float = 0.1
     """Base motion that ends the episode with the failure reward, m (the paper's 0.1)."""
     open_fraction: float = 0.6
@@ -75,10 +79,15 @@ class ManipulationConfig:
     """Waypoints of an Open controller's trajectory."""
     discount: float = 0.95
     max_steps: int = 10
+    backend: str = "kinematic"
+    """Dynamics of pulls and Opens: ``kinematic`` (analytic, this module) or ``physics`` (each particle built as
+    a SAPIEN articulation, ``physics_backend``; 25-150x slower, see benchmarks/manipulation_backends.py)."""
 
     def __post_init__(self) -> None:
         if self.task not in TASKS:
             raise ValueError(f"ManipulationConfig.task={self.task!r}, expected one of {TASKS}")
+        if self.backend not in BACKENDS:
+            raise ValueError(f"ManipulationConfig.backend={self.backend!r}, expected one of {BACKENDS}")
         for name in ("pull_distance", "pull_force", "open_force", "base_mass", "base_limit", "keypoint_noise"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"ManipulationConfig.{name}={getattr(self, name)} must be > 0")
@@ -114,6 +123,10 @@ class ManipulationPOMDP:
         self._drags = {"pull": config.pull_force > config.friction_force,
                        "open": config.open_force > config.friction_force}
         self._log_norm = -math.log(config.keypoint_noise * math.sqrt(2 * math.pi))
+        self._physics = None
+        if config.backend == "physics":  # imported here: the physics backend imports this module
+            from planning.domains.manipulation.physics_backend import PhysicsBackend
+            self._physics = PhysicsBackend(self.model, config)
 
     # --- the generative model ------------------------------------------------------------------------
     def sample_initial_state(self, rng) -> tuple:
@@ -161,6 +174,8 @@ class ManipulationPOMDP:
 
     def _outcome(self, i: int, q: tuple, controller: str, link: int, params: tuple) -> tuple[float, float]:
         """(new value of ``link``'s joint, base drag in m) of a pull or Open in hypothesis ``i``."""
+        if self._physics is not None:
+            return self._physics.outcome(i, q, controller, link, params)
         model, cfg = self.model, self.config
         true = model.joints[i][link]
         qk, c = q[link], model.current[i, link]
