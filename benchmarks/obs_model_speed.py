@@ -5,7 +5,10 @@ cabinet body (3,500 points) plus one moved part (1,500 points, one of 4 detected
 joint hypothesis (prismatic or revolute, random axis error and amount), ~5,000 predicted points each; the
 observed cloud is the true particle's prediction voxel-downsampled to ~2,000 points with 1 mm noise.
 Prints one JSON line: batched and naive (open3d pairs, both directions) times in ms, best of ``--repeats``,
-and the largest |batched - naive| Hausdorff difference, all from the same run.
+and the largest |batched - naive| Hausdorff difference, all from the same run. Each batched (and percentile)
+repeat gets a freshly built scene, so the per-scene segment trees are paid as they are in use (one scene per
+belief update). ``compile_s``: the first call (numba JIT compile, or loading it from the on-disk cache:
+``jit_cache_hits``), excluded from the timings.
 """
 from __future__ import annotations
 
@@ -15,6 +18,7 @@ import time
 
 import numpy as np
 
+from perception.observation import kernels
 from perception.observation.hausdorff import hausdorff_batched, hausdorff_naive, percentile_distances
 from perception.observation.likelihood import ObservationModel, ObservationModelConfig
 from perception.observation.scene import static_and_links_scene
@@ -83,13 +87,21 @@ def make_belief(rng: np.random.Generator, num_particles: int = 100, num_static: 
     return observed, scene, [scene.particle_cloud(p) for p in range(num_particles)]
 
 
-def _best_ms(fn, repeats: int) -> tuple[float, object]:
+def _best_ms(fn, repeats: int, setup=lambda: None) -> tuple[float, object]:
+    """Best wall time (ms) of ``fn(setup())`` over ``repeats`` calls (``setup`` untimed), and the last result."""
     best, out = np.inf, None
     for _ in range(repeats):
+        arg = setup()
         start = time.perf_counter()
-        out = fn()
+        out = fn(arg)
         best = min(best, time.perf_counter() - start)
     return best * 1e3, out
+
+
+def _cache_hits() -> int:
+    """Compiled kernels loaded from numba's on-disk cache in this process (0: all compiled now)."""
+    return sum(sum(getattr(kernels, name).stats.cache_hits.values())
+               for name in ("hausdorff_pass", "percentile_pass", "shared_to_obs", "shared_from_obs"))
 
 
 def main() -> None:
@@ -98,17 +110,29 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     observed, scene, clouds = make_belief(np.random.default_rng(args.seed))
-    build_ms, _ = _best_ms(lambda: static_and_links_scene(scene.segments[0], scene.segments[1:], scene.segment_index[:, 1:] - 1,
-                                                          scene.transforms[:, 1:]), 3)
-    batched_ms, batched = _best_ms(lambda: hausdorff_batched(observed, scene), args.repeats)
-    naive_ms, naive = _best_ms(lambda: hausdorff_naive(observed, clouds), max(1, args.repeats // 3))
-    p95_ms, _ = _best_ms(lambda: percentile_distances(observed, scene, 95.0), 3)
+
+    def fresh_scene():
+        return static_and_links_scene(scene.segments[0], scene.segments[1:], scene.segment_index[:, 1:] - 1,
+                                      scene.transforms[:, 1:])
+
+    start = time.perf_counter()
+    hausdorff_batched(observed, fresh_scene())
+    compile_s = time.perf_counter() - start
+    start = time.perf_counter()
+    percentile_distances(observed, fresh_scene(), 95.0)
+    compile_percentile_s = time.perf_counter() - start
+    build_ms, _ = _best_ms(lambda _: fresh_scene(), 3)
+    batched_ms, batched = _best_ms(lambda s: hausdorff_batched(observed, s), args.repeats, fresh_scene)
+    naive_ms, naive = _best_ms(lambda _: hausdorff_naive(observed, clouds), max(1, args.repeats // 3))
+    p95_ms, _ = _best_ms(lambda s: percentile_distances(observed, s, 95.0), 3, fresh_scene)
     model = ObservationModel(ObservationModelConfig(distance="hausdorff"))
     loglik = model.log_likelihood(observed, scene)
     print(json.dumps({
         "batched_ms": round(batched_ms, 3), "naive_ms": round(naive_ms, 3),
         "max_abs_diff": float(np.abs(batched - naive).max()), "speedup": round(naive_ms / batched_ms, 1),
         "scene_build_ms": round(build_ms, 3), "percentile95_ms": round(p95_ms, 3),
+        "compile_s": round(compile_s, 3), "compile_percentile_s": round(compile_percentile_s, 3),
+        "jit_cache_hits": _cache_hits(),
         "particles": scene.num_particles, "observed_points": len(observed),
         "predicted_points_mean": float(np.mean([len(c) for c in clouds])),
         "true_particle_is_argmax": bool(np.argmax(loglik) == 0), "loglik_finite": bool(np.isfinite(loglik).all()),

@@ -1,20 +1,25 @@
 """Symmetric distances between one observed cloud and every particle's predicted cloud.
 
-``hausdorff_batched`` is exact (equal to the naive open3d pairs up to float rounding) yet queries only a
-small part of the points: it walks coarse-to-fine levels of both clouds (``hierarchy``), keeps per particle
-the largest exact nearest-neighbour distance found so far (a lower bound of that particle's Hausdorff
-distance) and queries a point only while the Lipschitz bound inherited from its coarser representative can
-still exceed it. Observed points are moved into each placed segment's frame rather than the segments being
-moved and re-indexed, so every KD-tree is built once per segment. ``percentile_distances`` is the robust
-variant; it needs every distance and so queries every point.
+``hausdorff_batched`` is exact (equal to the naive open3d pairs up to float rounding) yet searches only a
+small part of the points, with compiled early-break passes (``kernels``, Taha & Hanbury 2015) over KD-trees
+(``kdtree``). The placements most particles share (the static body) are searched once: their largest
+distance to the observed cloud seeds each particle's running maximum, and each observed point's distance to
+them caps that point's distance for every particle that has them. Per particle only its own (moved)
+placements are searched: the largest-cap observed points, the placements' points, then the observed points
+whose cap still exceeds the running maximum, each search stopping at the first neighbour within it.
+Observed points are moved into each placed segment's frame rather than the segments being moved and
+re-indexed, so each segment's tree is built once per scene. ``percentile_distances`` is the robust variant;
+it needs every distance and so searches every point, with the same compiled trees.
 All points are metres; ``observed`` is world frame, (N, 3).
 """
 from __future__ import annotations
 
 import numpy as np
 import open3d as o3d
+from numba import njit
 
-from perception.observation.hierarchy import build_hierarchy
+from perception.observation.kdtree import build_forest
+from perception.observation.kernels import hausdorff_pass, percentile_pass, shared_from_obs, shared_to_obs
 from perception.observation.scene import PredictedScene
 
 PARALLEL_QUERY_MIN = 50_000
@@ -28,6 +33,7 @@ def _query(tree, points: np.ndarray, k: int = 1) -> tuple[np.ndarray, np.ndarray
 
 
 def _check_observed(observed: np.ndarray) -> np.ndarray:
+    """``observed`` as a contiguous (N, 3) float64 array (metres, N >= 1), or a ValueError saying why not."""
     observed = np.ascontiguousarray(observed, dtype=np.float64)
     if observed.ndim != 2 or observed.shape[1] != 3:
         raise ValueError(f"observed cloud has shape {observed.shape}, expected (N, 3)")
@@ -36,159 +42,122 @@ def _check_observed(observed: np.ndarray) -> np.ndarray:
     return observed
 
 
-def _gather_max(values: np.ndarray, slot_instance: np.ndarray) -> np.ndarray:
-    """(P,) max over each particle's slots of per-instance ``values`` (I,); empty slots give -inf."""
-    padded = np.append(values, -np.inf)
-    return padded[slot_instance].max(axis=1)
-
-
-NEIGHBOURS = 4
-"""Nearest neighbours kept per exactly queried point: a finer point's distance is at most its distance to
-any of them, a much tighter bound than the triangle inequality where the distance field is flat."""
-
-
-def _neighbour_bound(points: np.ndarray, targets: np.ndarray, neighbours: np.ndarray, bound: np.ndarray,
-                     lower: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Tighten ``bound`` (n,) on the nearest distance from ``points`` (n, 3) to ``targets`` using the
-    ``neighbours`` (n, K) target ids inherited from their representative (-1: none); returns the tightened
-    bound and which points still need an exact query (bound above ``lower`` (n,))."""
-    have = neighbours[:, 0] >= 0
-    if have.any():
-        diff = targets[neighbours[have]] - points[have, None, :]
-        bound = bound.copy()
-        bound[have] = np.minimum(bound[have], np.sqrt(np.einsum("nkj,nkj->nk", diff, diff).min(axis=1)))
-    return bound, bound > lower
-
-
 def _shared_instances(slot_instance: np.ndarray, num_inst: int) -> np.ndarray:
     """(I,) bool: placements used by at least a quarter of the particles (the static body, typically).
 
-    Those are cheaper to compute once at every point than to prune particle by particle."""
+    Those are cheaper to compute once at every point than to search particle by particle."""
     counts = np.bincount(slot_instance.reshape(-1), minlength=num_inst + 1)[:num_inst]
     return counts >= max(2, slot_instance.shape[0] // 4)
+
+
+def _segment_forest(scene: PredictedScene) -> tuple:
+    """The compiled KD-tree forest over ``scene.segments`` (each in its own frame) and (K, 3, 3) anchors per
+    segment (centroid, box corners), built on first use and kept on the (immutable) scene."""
+    cached = scene.__dict__.get("_kernel_forest")
+    if cached is None:
+        offsets = np.cumsum([0] + [len(s) for s in scene.segments]).astype(np.int64)
+        anchors = np.stack([np.stack([s.mean(axis=0), s.min(axis=0), s.max(axis=0)]) for s in scene.segments])
+        cached = (build_forest(np.concatenate(scene.segments), offsets), anchors)
+        object.__setattr__(scene, "_kernel_forest", cached)
+    return cached
+
+
+@njit(cache=True, nogil=True)
+def particle_sequence(features):
+    """(P,) visiting order: a greedy nearest-neighbour chain through ``features`` (P, F) (metres), from 0."""
+    num = features.shape[0]
+    done, sequence = np.zeros(num, np.bool_), np.zeros(num, np.int64)
+    if num == 0:
+        return sequence
+    done[0] = True
+    for t in range(1, num):
+        cur, best, pick = sequence[t - 1], np.inf, -1
+        for j in range(num):
+            if not done[j]:
+                d = 0.0
+                for f in range(features.shape[1]):
+                    d += (features[cur, f] - features[j, f]) ** 2
+                if d < best:
+                    best, pick = d, j
+        sequence[t], done[pick] = pick, True
+    return sequence
+
+
+def _sequence(own: np.ndarray, inst_segment: np.ndarray, rot: np.ndarray, trans: np.ndarray,
+              anchors: np.ndarray) -> np.ndarray:
+    """(P,) particle visiting order that keeps similar own placements together: a greedy chain through
+    the world positions (metres) of the first own placement's anchors, segments kept apart."""
+    first = own[np.arange(len(own)), np.argmax(own >= 0, axis=1)]
+    seg = np.where(first >= 0, inst_segment[first], -1)
+    moved = np.einsum("pij,pkj->pki", rot[first], anchors[seg]) + trans[first][:, None]
+    features = np.concatenate([moved.reshape(len(own), -1), 1e3 * seg[:, None]], axis=1)
+    return particle_sequence(np.ascontiguousarray(features))
+
+
+def _prepare(observed: np.ndarray, scene: PredictedScene, full: bool) -> dict:
+    """Everything the compiled passes take: the trees, the placements split into shared and own, and the
+    shared placements' distances (computed once; ``full`` keeps every predicted-side one too)."""
+    observed = _check_observed(observed)
+    obs = build_forest(observed, np.array([0, len(observed)], np.int64))
+    segs, anchors = _segment_forest(scene)
+    inst_segment, inst_transform, slot_instance = scene.instances()
+    num_inst = len(inst_segment)
+    rot = np.ascontiguousarray(inst_transform[:, :3, :3])
+    trans = np.ascontiguousarray(inst_transform[:, :3, 3])
+    shared_ids = np.nonzero(_shared_instances(slot_instance, num_inst))[0]
+    trees = (obs[0], obs[2], obs[3], segs[0], segs[2], segs[3], segs[4], inst_segment, rot, trans)
+    max2, pred2 = shared_to_obs(obs[0], obs[2], obs[3], segs[0], segs[3], segs[4], inst_segment, rot, trans,
+                                shared_ids, full)
+    position = np.full(num_inst + 1, -1, np.int64)
+    position[shared_ids] = np.arange(len(shared_ids))
+    shared_of = position[slot_instance]  # (P, L): row of pred2 / obs2, -1 for own or empty slots
+    own = np.where((slot_instance < num_inst) & (shared_of < 0), slot_instance, -1)
+    member = np.zeros((scene.num_particles, len(shared_ids) + 1), np.int64)  # (P, S): slots holding each
+    np.add.at(member, (np.broadcast_to(np.arange(scene.num_particles)[:, None], shared_of.shape), shared_of), 1)
+    member = member[:, :-1]  # drop the column that -1 wrote to
+    lower2 = np.where(member > 0, max2[None], 0.0).max(axis=1, initial=0.0)
+    # Observed points within the smallest running max of every particle need no exact shared distance.
+    obs2 = shared_from_obs(obs[0], segs[0], segs[2], segs[3], segs[4], inst_segment, rot, trans, shared_ids,
+                           -1.0 if full else lower2.min())
+    groups, group = np.unique(member, axis=0, return_inverse=True)
+    cap2 = np.where(groups[:, :, None] > 0, obs2[None], np.inf).min(axis=1, initial=np.inf)
+    sizes = np.array([len(scene.segments[inst_segment[i]]) for i in shared_ids], np.int64)
+    shared2, count = _sorted_shared(groups if full else groups[:0], pred2, sizes)
+    return dict(trees=trees, own=own, cap2=cap2, lower2=lower2, anchors=anchors, shared2=shared2,
+                shared_count=count, group=group.reshape(-1).astype(np.int64),
+                shared_work=int(sizes.sum() + len(shared_ids) * len(observed)))
+
+
+def _sorted_shared(groups: np.ndarray, pred2: np.ndarray, sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per particle group (``groups`` (G, S): how many slots hold each shared placement), the sorted squared
+    distances (m^2) of its shared points to the observed cloud, (G, M) padded with inf, and (G,) how many."""
+    values = [np.sort(np.concatenate([np.tile(pred2[s, :sizes[s]], g[s]) for s in range(len(g))] + [np.empty(0)]))
+              for g in groups]
+    count = np.array([len(v) for v in values], np.int64)
+    padded = np.full((len(values), max(1, count.max(initial=0))), np.inf)
+    for g, v in enumerate(values):
+        padded[g, :len(v)] = v
+    return padded, count
 
 
 def hausdorff_batched(observed: np.ndarray, scene: PredictedScene, stats: dict | None = None) -> np.ndarray:
     """(P,) float64 exact symmetric Hausdorff distance (metres) of ``observed`` (N, 3) to each particle.
 
-    stats: if given, filled with the number of nearest-neighbour queries made per level and direction.
+    stats: if given, filled with the points searched for the shared placements (``shared``) and, for the
+    particles' own placements, the tree searches (points their candidates did not settle) per direction:
+    observed -> predicted (``obs``) and predicted -> observed (``pred``).
     """
-    observed = _check_observed(observed)
-    obs_h = build_hierarchy(observed, scene.voxels)
-    stats = {} if stats is None else stats
-    inst_segment, inst_transform, slot_instance = scene.instances()
-    num_inst, num_particles = len(inst_segment), scene.num_particles
-    slot_particle = np.broadcast_to(np.arange(num_particles)[:, None], slot_instance.shape)
-    filled = slot_instance < num_inst
-    rot, trans = inst_transform[:, :3, :3], inst_transform[:, :3, 3]
-    shared = _shared_instances(slot_instance, num_inst)
-
-    # Shared placements: every distance, once. They seed each particle's lower bound (pred -> obs) and cap
-    # the observed points' distances (obs -> pred) for every particle that contains them.
-    shared_max = np.full(num_inst, -np.inf)
-    shared_obs = np.full((num_inst + 1, len(observed)), np.inf)
-    for i in np.nonzero(shared)[0]:
-        seg, h = scene.segments[inst_segment[i]], scene.hierarchies[inst_segment[i]]
-        shared_max[i] = _query(obs_h.tree, seg @ rot[i].T + trans[i])[0].max()
-        shared_obs[i] = _query(h.tree, (observed - trans[i]) @ rot[i])[0]
-        stats["shared"] = stats.get("shared", 0) + len(seg) + len(observed)
-    lower = np.maximum(0.0, _gather_max(shared_max, slot_instance))
-    own_slot = np.where(filled & ~np.append(shared, False)[slot_instance], slot_instance, num_inst)
-    obs_cap = shared_obs[np.where(own_slot == num_inst, slot_instance, num_inst)].min(axis=1)  # (P, N)
-    has_own = (own_slot < num_inst).any(axis=1)
-    # A particle made only of shared placements is already exact in both directions.
-    lower = np.where(has_own, lower, np.maximum(lower, obs_cap.max(axis=1)))
-
-    by_segment = [np.nonzero((inst_segment == k) & ~shared)[0] for k in range(len(scene.segments))]
-    pred_val: list = [None] * len(scene.segments)  # per segment: (I_k, n_l) bounds or exact values
-    pred_exact: list = [None] * len(scene.segments)
-    pred_nb: list = [None] * len(scene.segments)  # per segment: (I_k, n_l, K) observed neighbours of a rep
-    obs_val = obs_exact = obs_nb = None
-    for level in range(obs_h.num_levels):
-        # --- predicted -> observed: moved segment points against the observed tree -------------------------
-        inst_lower = np.full(num_inst + 1, np.inf)
-        np.minimum.at(inst_lower, slot_instance[filled], lower[slot_particle[filled]])
-        inst_max = np.full(num_inst, -np.inf)
-        for k, insts in enumerate(by_segment):
-            if len(insts) == 0:
-                continue
-            h = scene.hierarchies[k]
-            if level == 0:
-                val = np.full((len(insts), len(h.indices[0])), np.inf)
-                exact = np.zeros(val.shape, bool)
-                nb = np.full(val.shape + (NEIGHBOURS,), -1, np.int64)
-            else:
-                parent, radius = h.parent[level], h.radius[level]
-                exact = pred_exact[k][:, parent] & (radius == 0)
-                val = np.where(exact, pred_val[k][:, parent], pred_val[k][:, parent] + radius)
-                nb = pred_nb[k][:, parent]
-            rows, cols = np.nonzero(~exact & (val > inst_lower[insts][:, None]))
-            if len(rows):
-                inst = insts[rows]
-                moved = np.einsum("nij,nj->ni", rot[inst], h.points[h.indices[level][cols]]) + trans[inst]
-                val[rows, cols], keep = _neighbour_bound(moved, obs_h.points, nb[rows, cols], val[rows, cols],
-                                                         inst_lower[inst])
-                rows, cols, moved = rows[keep], cols[keep], moved[keep]
-                dist, ids = _query(obs_h.tree, moved, NEIGHBOURS)
-                val[rows, cols], nb[rows, cols] = dist[:, 0], ids
-                exact[rows, cols] = True
-                np.maximum.at(inst_max, insts[rows], dist[:, 0])
-                stats[f"pred_{level}"] = stats.get(f"pred_{level}", 0) + len(rows)
-            pred_val[k], pred_exact[k], pred_nb[k] = val, exact, nb
-        lower = np.maximum(lower, _gather_max(inst_max, slot_instance))
-
-        # --- observed -> predicted: observed points in each placement's frame against the segment trees -----
-        idx = obs_h.indices[level]
-        cap = obs_cap[:, idx]
-        if level == 0:
-            exact = np.broadcast_to(~has_own[:, None], cap.shape).copy()
-            val = np.where(exact, cap, np.inf)
-            nb = np.full((num_inst + 1, len(idx), NEIGHBOURS), -1, np.int64)
-        else:
-            parent, radius = obs_h.parent[level], obs_h.radius[level]
-            exact = obs_exact[:, parent] & (radius == 0)
-            val = np.where(exact, obs_val[:, parent], np.minimum(cap, obs_val[:, parent] + radius))
-            nb = obs_nb[:, parent]
-        rows, cols = np.nonzero(~exact & (val > lower[:, None]))
-        if len(rows):
-            # One pair per (candidate, own slot); W^-1 x = R^T (x - t) keeps every segment's tree where it is.
-            slot_rows, slots = np.nonzero(own_slot[rows] < num_inst)
-            pair_inst, pair_col = own_slot[rows[slot_rows], slots], cols[slot_rows]
-            local = np.einsum("nji,nj->ni", rot[pair_inst], observed[idx[pair_col]] - trans[pair_inst])
-            bound = np.full(len(pair_inst), np.inf)
-            for k, segment in enumerate(scene.segments):
-                sel = np.nonzero(inst_segment[pair_inst] == k)[0]
-                if len(sel):
-                    bound[sel], _ = _neighbour_bound(local[sel], segment, nb[pair_inst[sel], pair_col[sel]],
-                                                     bound[sel], np.zeros(len(sel)))
-            tight = val[rows, cols].copy()
-            np.minimum.at(tight, slot_rows, bound)
-            val[rows, cols] = tight
-            still = tight > lower[rows]
-            rows, cols = rows[still], cols[still]
-            keep_pair = still[slot_rows]
-            slot_rows = np.cumsum(still)[slot_rows[keep_pair]] - 1  # re-index pairs onto the kept candidates
-            pair_inst, pair_col, local = pair_inst[keep_pair], pair_col[keep_pair], local[keep_pair]
-            pair_dist = np.empty(len(pair_inst))
-            for k in range(len(scene.segments)):
-                sel = np.nonzero(inst_segment[pair_inst] == k)[0]
-                if len(sel):
-                    dist, ids = _query(scene.hierarchies[k].tree, local[sel], NEIGHBOURS)
-                    pair_dist[sel] = dist[:, 0]
-                    nb[pair_inst[sel], pair_col[sel]] = ids
-                    stats[f"obs_{level}"] = stats.get(f"obs_{level}", 0) + len(sel)
-            exact_vals = cap[rows, cols].copy()
-            np.minimum.at(exact_vals, slot_rows, pair_dist)
-            val[rows, cols] = exact_vals
-            exact[rows, cols] = True
-            found = np.full(num_particles, -np.inf)
-            np.maximum.at(found, rows, exact_vals)
-            lower = np.maximum(lower, found)
-        obs_val, obs_exact, obs_nb = val, exact, nb
-    return lower
+    k = _prepare(observed, scene, full=False)
+    order = np.ascontiguousarray(np.argsort(-k["cap2"], axis=1, kind="stable"))
+    sequence = _sequence(k["own"], *k["trees"][7:], k["anchors"])
+    out, counts = hausdorff_pass(*k["trees"], k["own"], k["lower2"], k["cap2"], order, k["group"], sequence)
+    if stats is not None:
+        stats.update(shared=k["shared_work"], obs=int(counts[:, 0].sum()), pred=int(counts[:, 1].sum()))
+    return out
 
 
 def _directed(source: o3d.geometry.PointCloud, target: o3d.geometry.PointCloud) -> np.ndarray:
+    """(len(source),) distance (metres) of each source point to its nearest target point (open3d)."""
     return np.asarray(source.compute_point_cloud_distance(target))
 
 
@@ -230,6 +199,7 @@ def percentile_distances(observed: np.ndarray, scene: PredictedScene, percentile
     """
     if not 0.0 < percentile <= 100.0:
         raise ValueError(f"percentile={percentile} must be in (0, 100]")
-    obs_side, pred_side = directed_distances(observed, scene)
-    return np.array([max(np.percentile(a, percentile), np.percentile(b, percentile))
-                     for a, b in zip(obs_side, pred_side)])
+    k = _prepare(observed, scene, full=True)
+    sequence = _sequence(k["own"], *k["trees"][7:], k["anchors"])
+    return percentile_pass(*k["trees"], k["own"], k["cap2"], k["group"], k["shared2"], k["shared_count"], sequence,
+                           percentile / 100.0)

@@ -4,7 +4,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from perception.observation.hausdorff import hausdorff_batched, hausdorff_naive, percentile_distances
+from perception.observation.hausdorff import (
+    directed_distances,
+    hausdorff_batched,
+    hausdorff_naive,
+    percentile_distances,
+)
 from perception.observation.likelihood import (
     ObservationModel,
     ObservationModelConfig,
@@ -58,6 +63,70 @@ def test_batched_hausdorff_equals_naive_when_observed_is_one_particle():
     naive = hausdorff_naive(observed, [scene.particle_cloud(p) for p in range(30)])
     assert np.abs(batched - naive).max() <= 1e-9
     assert np.argmin(batched) == 4
+
+
+def _mixed_scene(rng: np.random.Generator, particles: int = 16) -> PredictedScene:
+    """Every placement kind the compiled passes tell apart: a body shared by most particles (not all: two
+    groups of shared sets), a second placement shared by a third of them, own placements, empty slots, a
+    one-point segment, particle 3 made only of shared placements and particle 6 holding the body twice."""
+    segments = (rng.normal(0, 0.2, (1, 3)),) + tuple(rng.normal(0, 0.2, (int(rng.integers(20, 300)), 3))
+                                                     for _ in range(3))
+    index = rng.integers(-1, len(segments), (particles, 3))
+    transforms = np.stack([[_random_rigid(rng, 0.1) for _ in range(3)] for _ in range(particles)])
+    index[:, 0], transforms[:, 0] = 1, np.eye(4)
+    index[1::4, 0], index[1::4, 1] = -1, 2  # these particles lack the shared body
+    index[::3, 1], transforms[::3, 1] = 3, transforms[0, 1]
+    index[3, 2] = -1  # particle 3: the body and the repeated placement only
+    index[6, 2], transforms[6, 2] = 1, np.eye(4)  # particle 6 holds the body twice
+    return PredictedScene(segments, index, transforms)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_compiled_batched_hausdorff_equals_naive_on_mixed_placements(seed):
+    rng = np.random.default_rng(100 + seed)
+    scene = _mixed_scene(rng)
+    count = 1 if seed % 4 == 0 else int(rng.integers(2, 800))  # a single-point cloud too
+    observed = rng.normal(0, 0.25, (count, 3)) + (rng.normal(0, 0.3, 3) if seed % 2 else 0.0)
+    stats: dict = {}
+    batched = hausdorff_batched(observed, scene, stats)
+    naive = hausdorff_naive(observed, [scene.particle_cloud(p) for p in range(scene.num_particles)])
+    assert np.abs(batched - naive).max() <= 1e-9
+    assert stats["shared"] > 0 and stats["obs"] + stats["pred"] > 0
+
+
+def test_compiled_batched_hausdorff_without_any_shared_placement():
+    rng = np.random.default_rng(11)
+    segments = (rng.uniform(0, 0.3, (400, 3)), rng.uniform(0, 0.2, (1, 3)))
+    transforms = np.stack([[_random_rigid(rng, 0.05), _random_rigid(rng, 0.05)] for _ in range(3)])
+    scene = PredictedScene(segments, np.array([[0, 1], [0, -1], [-1, 1]]), transforms)  # every placement own
+    observed = rng.uniform(0, 0.3, (300, 3))
+    naive = hausdorff_naive(observed, [scene.particle_cloud(p) for p in range(3)])
+    assert np.abs(hausdorff_batched(observed, scene) - naive).max() <= 1e-9
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_compiled_percentile_equals_numpy_percentile_of_every_distance(seed):
+    rng = np.random.default_rng(200 + seed)
+    scene = _mixed_scene(rng, particles=10)
+    observed = rng.normal(0, 0.25, (int(rng.integers(1, 400)), 3))
+    obs_side, pred_side = directed_distances(observed, scene)
+    for percentile in (50.0, 95.0, 99.5, 100.0):
+        expected = [max(np.percentile(a, percentile), np.percentile(b, percentile))
+                    for a, b in zip(obs_side, pred_side)]
+        assert np.abs(percentile_distances(observed, scene, percentile) - expected).max() <= 1e-9
+
+
+def test_compiled_kernels_are_recompiled_when_kdtree_changes():
+    """numba's cache only tracks each function's own file: kernels.py pins kdtree.py's hash (see KDTREE_SHA1)."""
+    import hashlib
+    from pathlib import Path
+
+    from perception.observation import kdtree, kernels
+
+    digest = hashlib.sha1(Path(kdtree.__file__).read_bytes()).hexdigest()[:12]
+    assert kernels.KDTREE_SHA1 == digest, (
+        f"kdtree.py changed: set KDTREE_SHA1 = {digest!r} in kernels.py, so that numba recompiles the kernels "
+        "instead of loading machine code cached with the old kdtree functions")
 
 
 def test_log_likelihood_stays_finite_for_far_off_particles_with_paper_sigma():
