@@ -3,12 +3,14 @@
 Fixed cases (``planning.domains.manipulation.backend_cases``): generated objects of the given families and
 seeds; per object the first ``--links`` candidate links; per link an Open executing each hypothesis of an
 oracle belief (truth, axis tilted by 10/20/30/40 degrees, type-flipped) and PullH / PullV / Push at the face
-centre. Each case runs (a) in the judge (SAPIEN, the TRUE object), (b) in the kinematic backend on the truth
+centre. Each case runs (a) in the judge (SAPIEN, the TRUE object in ``judge.JUDGE_SCENE``; ``--judge-hold-limit``
+overrides its holding drives, mirrored by the physics backend), (b) in the kinematic backend on the truth
 particle, (c) in the physics backend on the truth particle. Prints one JSON line: per backend the agreement
 with the judge on the outcome class (base moved > ``base_limit``), on the final joint value (within 2 cm /
 5 degrees), the mean |base difference| (m), ms per outcome; their speed ratio; and the kinematic agreement
 for each ``--slack-grid`` value (the base drag is ``max(gap - slack, 0)``, so one run at slack 0 gives all).
-``--dump`` writes every case's numbers as JSON lines.
+``--dump`` writes every case's numbers as JSON lines; ``--open-*`` / ``--slack`` / ``--base-mass`` override the
+``ManipulationConfig`` the three executors share.
 """
 from __future__ import annotations
 
@@ -21,9 +23,9 @@ import time
 
 import numpy as np
 
-from perception.world.scene import SceneConfig
 from planning.domains.manipulation.backend_cases import TILTS_DEG, fixed_cases, judged_object, run_case
 from planning.domains.manipulation.domain import ManipulationConfig
+from planning.domains.manipulation.judge import JUDGE_SCENE
 from planning.domains.manipulation.physics_backend import PhysicsBackend, PhysicsBackendConfig
 
 JOINT_TOLERANCE = {False: 0.02, True: np.deg2rad(5.0)}
@@ -52,18 +54,30 @@ def main() -> None:
     parser.add_argument("--links", type=int, default=2, help="candidate links per object")
     parser.add_argument("--physics-timestep", type=float, default=PhysicsBackendConfig.timestep)
     parser.add_argument("--tilts", nargs="+", type=float, default=list(TILTS_DEG), help="axis errors, degrees")
-    parser.add_argument("--judge-hold-limit", type=float, default=SceneConfig.hold_force_limit,
+    parser.add_argument("--judge-hold-limit", type=float, default=JUDGE_SCENE.hold_force_limit,
                         help="SceneConfig.hold_force_limit of the judge's world (N / N m), mirrored by the "
                              "physics backend")
     parser.add_argument("--slack-grid", nargs="+", type=float, default=[0.0, 0.01, 0.02, 0.03, 0.04, 0.05, 0.06,
                                                                         0.08, 0.1])
     parser.add_argument("--base-mass", type=float, default=None, help="override ManipulationConfig.base_mass, kg")
     parser.add_argument("--slack", type=float, default=None, help="override ManipulationConfig.slack, m")
+    parser.add_argument("--open-force", type=float, default=None, help="override ManipulationConfig.open_force, N")
+    parser.add_argument("--open-stiffness", type=float, default=None,
+                        help="override ManipulationConfig.open_stiffness, N/m")
+    parser.add_argument("--open-damping", type=float, default=None,
+                        help="override ManipulationConfig.open_damping, N s/m")
+    parser.add_argument("--open-rotational-stiffness", type=float, default=None,
+                        help="override ManipulationConfig.open_rotational_stiffness, N m/rad")
+    parser.add_argument("--open-rotational-damping", type=float, default=None,
+                        help="override ManipulationConfig.open_rotational_damping, N m s/rad")
+    parser.add_argument("--open-torque", type=float, default=None, help="override ManipulationConfig.open_torque, N m")
     parser.add_argument("--dump", default=None, help="write per-case rows (JSON lines) here")
     parser.add_argument("--objects-dir", default=None, help="cache of generated objects (default: a temp dir)")
     args = parser.parse_args()
 
-    overrides = {k: v for k, v in (("base_mass", args.base_mass), ("slack", args.slack)) if v is not None}
+    names = ("base_mass", "slack", "open_force", "open_stiffness", "open_damping", "open_rotational_stiffness",
+             "open_rotational_damping", "open_torque")
+    overrides = {k: getattr(args, k) for k in names if getattr(args, k) is not None}
     config = dataclasses.replace(ManipulationConfig(), **overrides)
     at_zero = dataclasses.replace(config, slack=0.0)  # gap per case, any slack applied afterwards
     root = args.objects_dir or tempfile.mkdtemp(prefix="manipulation_backends_")
@@ -72,7 +86,8 @@ def main() -> None:
     for family in args.families:
         for seed in args.seeds:
             t = time.perf_counter()
-            obj = judged_object(family, seed, root, at_zero, scene=SceneConfig(hold_force_limit=args.judge_hold_limit),
+            scene = dataclasses.replace(JUDGE_SCENE, hold_force_limit=args.judge_hold_limit)
+            obj = judged_object(family, seed, root, at_zero, scene=scene,
                                 tilts_deg=tuple(args.tilts))
             setup.append(time.perf_counter() - t)
             physics = PhysicsBackend(obj.domain.model, config, PhysicsBackendConfig(
@@ -102,7 +117,10 @@ def main() -> None:
     print(json.dumps({
         "benchmark": "manipulation_backends", "cases": len(rows), "objects": len(setup),
         "judge_dragged_cases": int((judge > limit).sum()),
-        "config": {"slack": config.slack, "open_force": config.open_force, "pull_force": config.pull_force,
+        "config": {"slack": config.slack, "open_force": config.open_force, "open_stiffness": config.open_stiffness,
+                   "open_damping": config.open_damping, "open_rotational_stiffness": config.open_rotational_stiffness,
+                   "open_rotational_damping": config.open_rotational_damping, "open_torque": config.open_torque,
+                   "pull_force": config.pull_force,
                    "base_mass": config.base_mass, "physics_timestep": args.physics_timestep,
                    "tilts_deg": args.tilts, "judge_hold_limit": args.judge_hold_limit,
                    "families": args.families, "seeds": args.seeds, "links": args.links},

@@ -28,7 +28,9 @@ from tqdm import tqdm
 import pipeline  # noqa: F401  (registers ${repo_root:})
 from pipeline.config_schema import register_configs
 from pipeline.evaluate import _load_finished, _write_atomic, config_fingerprint
+from pipeline.belief import BeliefSchema
 from pipeline.hydra_setup import dataclass_with_tuples, schema_of
+from pipeline.train_detector import NoiseSchema
 from perception.belief.oracle import OracleConfig
 from perception.world.camera import CameraConfig
 from planning.domains.manipulation.domain import ManipulationConfig
@@ -53,6 +55,12 @@ class PlanSchema:
     object_seed: int = _SETUP.object_seed
     belief: str = _SETUP.belief
     detector_checkpoint: Optional[str] = None
+    affordance_checkpoint: Optional[str] = None  # a U-Net run dir or step file: biases the pulls' grasps
+    device: str = "cpu"
+    draw_episodes: int = 1  # episode_<e>.png (renders before/after each action, belief) for the first episodes
+    belief_views: int = 3  # belief=detector: head-camera views (view 0 is the execution camera)
+    noise: NoiseSchema = dataclasses.field(default_factory=NoiseSchema)  # belief=detector: the detector noise
+    belief_config: BeliefSchema = dataclasses.field(default_factory=BeliefSchema)  # belief=detector: BeliefConfig
     num_particles: int = OracleConfig.num_particles
     camera: CameraSchema = dataclasses.field(default_factory=CameraSchema)
     oracle: OracleSchema = dataclasses.field(default_factory=OracleSchema)
@@ -73,6 +81,17 @@ def _setup_config(c: dict) -> EpisodeSetupConfig:
     return EpisodeSetupConfig(c["object_seed"], c["belief"], dataclass_with_tuples(CameraConfig, c["camera"]), oracle)
 
 
+def _grasp_scorer(c: dict):
+    if not c.get("affordance_checkpoint"):
+        return None
+    from perception.affordance.train import load_affordance
+    from pipeline.belief import resolve_checkpoint
+    from planning.domains.manipulation.affordance_scores import point_scores
+
+    model = load_affordance(resolve_checkpoint(c["affordance_checkpoint"]), device=c["device"])
+    return lambda frame, belief: point_scores(model, frame, belief)
+
+
 def _belief_builder(c: dict):
     if c["belief"] != "detector":
         return None
@@ -91,13 +110,14 @@ def solver_settings(c: dict) -> tuple[str, dict]:
     return name, solver
 
 
-def run_one(c: dict, episode: int, builder) -> dict[str, Any]:
+def run_one(c: dict, episode: int, builder, scorer=None, out: Path | None = None) -> dict[str, Any]:
     """Episode ``episode`` as a JSON-ready record."""
     setup_rng = np.random.default_rng(np.random.SeedSequence([c["seed"], episode, 0]))
     agent_rng = np.random.default_rng(np.random.SeedSequence([c["seed"], episode, 1]))
     domain_cfg = dataclass_with_tuples(ManipulationConfig, {**c["domain"], "task": c["task"]})
     try:
-        ep = setup_episode(c["task"], episode, _setup_config(c), domain_cfg, Path(c["objects_dir"]), setup_rng, builder)
+        ep = setup_episode(c["task"], episode, _setup_config(c), domain_cfg, Path(c["objects_dir"]), setup_rng, builder,
+                           scorer)
     except PerceptionMiss as err:
         log.warning("episode %d: %s (recorded as a perception miss, return 0)", episode, err)
         return {"episode": episode, "perception_miss": True, "discounted_return": 0.0, "undiscounted_return": 0.0,
@@ -105,14 +125,21 @@ def run_one(c: dict, episode: int, builder) -> dict[str, Any]:
                 "depletions": 0, "error": str(err)}
     name, settings = solver_settings(c)
     planner = make_solver(name, ep.domain, **settings)
-    out = run_judged_episode(ep.domain, planner, ep.judge, agent_rng, closest_particle=ep.closest_particle)
+    draw = out is not None and episode < c["draw_episodes"]
+    result = run_judged_episode(ep.domain, planner, ep.judge, agent_rng, keep_frames=draw,
+                                closest_particle=ep.closest_particle)
+    if draw:
+        from pipeline.episode_plot import draw_episode
+
+        draw_episode(result, ep.belief, out / f"episode_{episode}.png",
+                     f"{name} on {c['task']}: {ep.world.desc.name}, target {ep.target_link_name}")
     return {"episode": episode, "perception_miss": False, "object": ep.world.desc.name, "target": ep.target_link_name,
-            "discounted_return": out.discounted_return, "undiscounted_return": out.undiscounted_return,
-            "steps": out.steps, "success": out.success, "dragged": out.dragged,
-            "actions": [[str(v) if isinstance(v, str) else round(float(v), 4) for v in a] for a in out.actions],
-            "base_displacements": out.base_displacements, "true_particle_weight": out.true_particle_weight,
-            "decision_seconds": out.planning_seconds, "update_seconds": out.update_seconds,
-            "planning_seconds": float(sum(out.planning_seconds)), "simulations": 0, "depletions": out.depletions,
+            "discounted_return": result.discounted_return, "undiscounted_return": result.undiscounted_return,
+            "steps": result.steps, "success": result.success, "dragged": result.dragged,
+            "actions": [[str(v) if isinstance(v, str) else round(float(v), 4) for v in a] for a in result.actions],
+            "base_displacements": result.base_displacements, "true_particle_weight": result.true_particle_weight,
+            "decision_seconds": result.planning_seconds, "update_seconds": result.update_seconds,
+            "planning_seconds": float(sum(result.planning_seconds)), "simulations": 0, "depletions": result.depletions,
             "num_particles": ep.belief.num_particles, "num_links": ep.belief.num_links}
 
 
@@ -132,21 +159,21 @@ def summarize(records: list[dict]) -> dict[str, Any]:
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Run (or finish) ``cfg.episodes`` judged episodes and write the results under ``cfg.out_dir``."""
     c = OmegaConf.to_container(cfg, resolve=True)
-    fingerprint = config_fingerprint({k: v for k, v in c.items() if k not in ("out_dir", "objects_dir")})
+    fingerprint = config_fingerprint({k: v for k, v in c.items() if k not in ("out_dir", "objects_dir", "draw_episodes")})
     out = Path(c["out_dir"])
     out.mkdir(parents=True, exist_ok=True)
     _write_atomic(out / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
     finished = _load_finished(out / "episodes.jsonl", fingerprint) if c["resume"] else {}
     _write_atomic(out / "episodes.jsonl", "".join(json.dumps({**finished[i], "fingerprint": fingerprint}) + "\n"
                                                   for i in sorted(finished)))
-    builder = _belief_builder(c)
+    builder, scorer = _belief_builder(c), _grasp_scorer(c)
     label = f"{c['solver']['name']} on {c['task']}"
     with open(out / "episodes.jsonl", "a") as logf, tqdm(total=c["episodes"], initial=len(finished), desc=label,
                                                          unit="ep", disable=not c["progress"], file=sys.stderr) as bar:
         for e in range(c["episodes"]):
             if e in finished:
                 continue
-            finished[e] = run_one(c, e, builder)
+            finished[e] = run_one(c, e, builder, scorer, out)
             logf.write(json.dumps({**finished[e], "fingerprint": fingerprint}) + "\n")
             logf.flush()
             bar.update(1)

@@ -88,18 +88,29 @@ def visible_mask(points: np.ndarray, camera: PinholeCamera, config: VisibilityCo
 
 
 def moved_visible_mask(points: np.ndarray, moved: np.ndarray, camera: PinholeCamera,
-                       config: VisibilityConfig = VisibilityConfig()) -> np.ndarray:
-    """(N,) bool visibility after some of ``points`` (N, 3) world moved (``moved`` (N,) bool): an unmoved
-    point, seen before, stays seen unless a moved point now lies in front of it; a moved point is seen
-    unless anything lies in front of it. Unmoved points never hide each other, so a sparse (voxelised)
-    cloud does not hide its own grazing surfaces."""
+                       config: VisibilityConfig = VisibilityConfig(),
+                       before_depth: np.ndarray | None = None) -> np.ndarray:
+    """(N,) bool visibility after some of ``points`` (N, 3) world moved (``moved`` (N,) bool).
+
+    An unmoved point is seen if the camera saw it before (not behind ``before_depth`` (H, W), the camera's
+    depth image before the motion; without it every unmoved point counts as seen before, right for a
+    cloud from this camera alone) and no moved point now lies in front of it; a moved point is seen unless
+    a seen point lies in front of it. Unmoved points never hide each other, so a sparse (voxelised) cloud
+    does not hide its own grazing surfaces, and points fused from other views stay out of this one.
+    """
     points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
     moved = np.asarray(moved, bool)
     out = np.ones(len(points), bool)
+    if before_depth is not None:
+        out[~moved] = seen_before_mask(points[~moved], camera, before_depth, config)
     if not moved.any():
         return out
-    out[~moved] = in_front(points[~moved], zbuffer(points[moved], camera, config.splat_radius), camera, config)
-    out[moved] = in_front(points[moved], zbuffer(points, camera, config.splat_radius), camera, config)
+    still = ~moved & out
+    if still.any():
+        out[still] = in_front(points[still], zbuffer(points[moved], camera, config.splat_radius), camera, config)
+    seen = np.nonzero(~moved & out)[0]
+    every = np.concatenate([points[seen], points[moved]])
+    out[moved] = in_front(points[moved], zbuffer(every, camera, config.splat_radius), camera, config)
     return out
 
 

@@ -2,7 +2,8 @@
 
 Judge tests render (the judge's camera, the oracle belief's view) and skip without a SAPIEN render device;
 the physics backend itself needs no renderer. Numbers quoted below were measured with the default
-``ManipulationConfig`` (150 N Open hand, 2000 N/m spring) and ``SceneConfig``.
+``ManipulationConfig`` (Opens: a rigid grasp, 10000 N/m / 300 N and 300 N m/rad / 80 N m; pulls: the
+2000 N/m / 30 N spring) in the judge's world ``judge.JUDGE_SCENE`` (holding drives 0.5 N / N m).
 """
 from __future__ import annotations
 
@@ -16,9 +17,15 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from conftest_world import require_renderer  # noqa: E402
 from manipulation_fixtures import cabinet_belief  # noqa: E402
 
+import dataclasses  # noqa: E402
+
+from conftest_world import generated  # noqa: E402
+from perception.assets import load_partnet_mobility  # noqa: E402
+from perception.world.scene import CabinetWorld  # noqa: E402
 from planning.domains.manipulation.backend_cases import Case, fixed_cases, judged_object, run_case  # noqa: E402
 from planning.domains.manipulation.domain import ManipulationConfig, ManipulationPOMDP  # noqa: E402
-from planning.domains.manipulation.kinematics import PRISMATIC  # noqa: E402
+from planning.domains.manipulation.judge import JUDGE_SCENE  # noqa: E402
+from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE  # noqa: E402
 from planning.domains.manipulation.physics_backend import PhysicsBackend  # noqa: E402
 
 LIMIT = ManipulationConfig().base_limit
@@ -64,34 +71,59 @@ def test_judge_wrong_axis_open_drags_base_and_fails(drawer, door):
     assert out.base_displacement > LIMIT and out.reward == -10.0 and out.done
 
 
-@pytest.mark.xfail(strict=True, reason="measured: with the default 150 N hand a 45-degree or revolute hypothesis on "
-                   "this drawer (0.29 m travel) moves the base only 6-8 cm (2.5-10 cm over drawers seeds 0-3): the "
-                   "spring lags by friction/stiffness and the base yaws more than it slides, so no -10")
 @pytest.mark.parametrize("particle", [1, 3], ids=["tilt45", "revolute"])
 def test_judge_small_wrong_axis_open_of_a_drawer_drags_base(drawer, particle):
+    """Was a strict xfail: the 150 N / 2000 N/m point-grasp hand moved the base only 6-8 cm here (the spring
+    lagged and the cabinet yawed about the grasp). The rigid stiff arm carries it: 0.18 m (45 degrees off),
+    0.33 m (the revolute hypothesis)."""
     out = judge_execute(drawer, open_case(drawer, particle))
-    assert out.base_displacement > LIMIT and out.reward == -10.0
+    assert out.base_displacement > LIMIT and out.reward == -10.0 and out.done
 
 
 def test_kinematic_backend_agrees_with_judge_on_fixed_cases(drawer, door):
     pulls = [c for c in fixed_cases(drawer, [0, 1]) if c.label in ("PullH", "PullV", "Push")]
-    cases = [(drawer, open_case(drawer, 0, 0)), (drawer, open_case(drawer, 0, 1)), (drawer, open_case(drawer, 2)),
-             (door, open_case(door, 3, 0)), (door, open_case(door, 3, 1))] + [(drawer, c) for c in pulls]
-    for obj, case in cases:
+    opens = [(drawer, open_case(drawer, p, k)) for k in (0, 1) for p in range(4)]  # truth, 45 / 90 deg, revolute
+    opens += [(door, open_case(door, p, k)) for k in (0, 1) for p in (0, 3)]  # truth, drawer-style
+    for obj, case in opens + [(drawer, c) for c in pulls]:
         r = run_case(obj, case)
         (q_judge, base_judge), (q_kin, base_kin) = r.judge, r.kinematic
         assert (base_judge > LIMIT) == (base_kin > LIMIT), (obj.name, case.label, r.judge, r.kinematic)
         if base_judge <= LIMIT:  # the joint value only matters when the episode goes on
-            assert abs(q_judge - q_kin) < 0.02, (obj.name, case.label, r.judge, r.kinematic)
+            tolerance = np.deg2rad(5.0) if obj.domain.model.joints[0][case.link].kind == REVOLUTE else 0.02
+            assert abs(q_judge - q_kin) < tolerance, (obj.name, case.label, r.judge, r.kinematic)
 
 
-@pytest.mark.xfail(strict=True, reason="measured: the world's holding drive (SceneConfig.hold_force_limit = 5, "
-                   "N m on a hinge) needs ~40 N at the face centre, more than this 5.6 kg cabinet's 27 N sliding "
-                   "friction, so the TRUE door does not open and the base slides 9 cm; with hold_force_limit=0.5 "
-                   "the door opens to 1.24 rad with the base unmoved, as the kinematic backend predicts")
 def test_kinematic_backend_agrees_with_judge_on_true_axis_door_open(door):
+    """Was a strict xfail: the world's holding drive (``SceneConfig.hold_force_limit = 5``, N m on a hinge)
+    needed ~40 N at the face, more than this 5.6 kg cabinet's 27 N sliding friction, so the TRUE door stayed
+    shut and the base slid 9 cm. ``JUDGE_SCENE`` holds at 0.5: the door opens to 1.26 of 1.27 rad."""
     r = run_case(door, open_case(door, 0, 0))
-    assert abs(r.judge[0] - r.kinematic[0]) < np.deg2rad(5.0)
+    assert abs(r.judge[0] - r.kinematic[0]) < np.deg2rad(5.0) and r.judge[1] < 0.01
+
+
+def test_stiff_open_of_the_lightest_flap_does_not_chatter(door):
+    """Regression: link 2 of doors seed 2 is a 0.12 kg flap (~1e-3 kg m^2 about its hinge). With the rigid
+    grasp's full rotational gain about the hinge the explicit spring chattered and the flap stuck at 1.30 of
+    1.51 rad; with the gain capped for the link's inertia (``gripper.HINGE_STIFFNESS_STEP``) it opens fully."""
+    obj = door
+    out = judge_execute(obj, open_case(obj, 0, 2))
+    j = obj.joint_of_link[2]
+    assert out.joint_positions[j] > obj.world.upper[j] - np.deg2rad(5.0) and out.base_displacement < 0.01
+
+
+def test_judge_world_holds_parts_at_rest(tmp_path):
+    """The judge's weak holding drives (0.5 N / N m, flaps at 1.5x their gravity load) still hold every part
+    where it was set: 2 s at rest with random open joints moves nothing (measured <= 0.002 mm, joints <= 2e-4
+    over shelf / drawers / doors / mixed seeds 0-3 and the real assets)."""
+    scene = dataclasses.replace(JUDGE_SCENE, render=False)
+    for family, seed in (("drawers", 2), ("doors", 1), ("doors", 2), ("mixed", 3)):
+        world = CabinetWorld(load_partnet_mobility(generated(tmp_path, family, seed)), scene)
+        q = world.sample_joint_positions(np.random.default_rng(seed), open_probability=1.0)
+        world.set_joint_positions(q)
+        base = world.base_pose()
+        world.step(int(round(2.0 / world.config.timestep)))
+        assert np.linalg.norm(world.base_pose()[:3, 3] - base[:3, 3]) < 1e-3, (family, seed)
+        assert np.abs(world.get_joint_positions() - q).max() < 5e-3, (family, seed)
 
 
 def test_physics_backend_agrees_with_judge_on_true_axis_and_sideways_opens(drawer):
@@ -111,7 +143,10 @@ def test_physics_backend_builds_and_returns_outcomes():
     q, base = physics.outcome(0, q0, "OpenDrawer", 0, (domain.model.controller_param(PRISMATIC, 0, 0),))
     assert q == pytest.approx(0.3, abs=0.01) and base < 0.005  # the true axis opens fully, base unmoved
     q, base = physics.outcome(0, q0, "OpenDrawer", 0, (domain.model.controller_param(PRISMATIC, 0, 1),))
-    assert base > 0.05  # 30 degrees off: the base is dragged
+    assert base > LIMIT  # 30 degrees off: the base is dragged (0.13 m)
+    step = domain.step(domain.initial_state(0), ("OpenDrawer:0", domain.model.controller_param(PRISMATIC, 0, 1)),
+                       np.random.default_rng(0))
+    assert step.reward == -10.0 and step.done and step.observation == ("dragged",)
     q, base = physics.outcome(0, q0, "PullH", 0, (0.5, 0.5))
     assert 0.04 < q <= 0.05 and base == pytest.approx(0.0, abs=1e-4)  # a 30 N pull moves the drawer, not the base
     assert physics.outcome(0, q0, "PullH", 0, (0.5, 0.5)) == (q, base)  # pack/unpack: replays bit-identically
@@ -120,3 +155,26 @@ def test_physics_backend_builds_and_returns_outcomes():
         assert step.next_state[3] < LIMIT and len(step.observation) == 25
     with pytest.raises(ValueError, match="backend"):
         ManipulationConfig(backend="mujoco")
+
+
+def test_kinematic_backend_agrees_with_physics_on_the_fixture_opens():
+    """No renderer needed: every Open hypothesis of the fixture cabinet's drawer (truth, 30 degrees off, a
+    door, 8 degrees off) and the door's own / a drawer-style Open, executed on the truth particle."""
+    belief = cabinet_belief()
+    kinematic = ManipulationPOMDP(belief, ManipulationConfig())
+    physics = ManipulationPOMDP(belief, ManipulationConfig(backend="physics"))
+    q0 = kinematic.initial_state(0)[1]
+    cases = [(0, i) for i in range(kinematic.model.num_particles)] + [(1, 0)]
+    actions = []
+    for link, i in cases:
+        kind = kinematic.model.joints[i][link].kind
+        actions.append(("OpenDrawer" if kind == PRISMATIC else "OpenDoor", link,
+                        (kinematic.model.controller_param(kind, link, i),)))
+    actions.append(("OpenDrawer", 1, (0.5,)))  # no particle calls the door a drawer: along its face normal
+    for controller, link, params in actions:
+        q_kin, base_kin = kinematic._outcome(0, q0, controller, link, params)
+        q_phys, base_phys = physics._outcome(0, q0, controller, link, params)
+        assert (base_kin > LIMIT) == (base_phys > LIMIT), (controller, link, params, base_kin, base_phys)
+        if base_kin <= LIMIT:
+            tolerance = np.deg2rad(5.0) if kinematic.model.joints[0][link].kind == REVOLUTE else 0.02
+            assert abs(q_kin - q_phys) < tolerance, (controller, link, params, q_kin, q_phys)

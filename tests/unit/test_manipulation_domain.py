@@ -135,3 +135,26 @@ def test_search_option_validation():
         make_solver("pomcpow", ManipulationPOMDP(cabinet_belief()), backup="median")
     with pytest.raises(ValueError, match="final_action"):
         make_solver("strug", ManipulationPOMDP(cabinet_belief()), final_action="best")
+
+
+def test_affordance_scores_bias_pull_grasps():
+    belief = cabinet_belief()
+    scores = np.zeros(len(belief.points))
+    top_row = belief.segments[0] & (belief.points[:, 2] > 0.66)  # the drawer front's top strip only
+    scores[top_row] = 1.0
+    domain = ManipulationPOMDP(belief, ManipulationConfig(affordance_mix=1.0), grasp_scores=scores)
+    rng = np.random.default_rng(0)
+    for _ in range(50):
+        action = domain.action_schema.sample_continuous(("PullH:0",), rng)
+        assert domain.model.grasp_point(0, *action)[2] > 0.63  # drawn from the scored cells only
+    with pytest.raises(ValueError, match="scores"):
+        ManipulationPOMDP(belief, ManipulationConfig(), grasp_scores=np.ones(3))
+
+
+def test_open_hypotheses_follow_the_current_belief(domain):
+    rng = np.random.default_rng(0)
+    belief = ParticleBelief([domain.initial_state(i) for i in range(4)], np.array([0.0, 0.0, 0.0, 1.0]))
+    domain.set_belief_proposal(belief)
+    for _ in range(20):
+        (u,) = domain.action_schema.sample_continuous(("OpenDrawer:0",), rng)
+        assert domain.model.controller_joint(0, 0, u)[0] == 3  # only particle 3 carries weight

@@ -1,6 +1,7 @@
 """Fixed cases on which the dynamics backends are compared with the judge (SAPIEN on the TRUE object).
 
-An object (a generated family/seed) stands in a rendered ``CabinetWorld``; one front view gives an oracle
+An object (a generated family/seed) stands in a rendered ``CabinetWorld`` built with the judged episodes'
+``judge.JUDGE_SCENE`` (so the benchmark judges the same world); one front view gives an oracle
 belief whose particles are: 0 the truth, then the truth with each candidate link's axis tilted by each of
 ``TILTS_DEG`` (alternating sign), then every link type-flipped (a drawer as a door, a door as a drawer).
 A case is one action from the rest state: an Open controller executing one particle's hypothesis of a
@@ -25,7 +26,7 @@ from perception.world.camera import CameraConfig, HeadCamera, look_at
 from perception.world.scene import CabinetWorld, SceneConfig
 from perception.world.views import front_direction, object_bounds
 from planning.domains.manipulation.domain import OPENS, PULLS, ManipulationConfig, ManipulationPOMDP
-from planning.domains.manipulation.judge import SapienJudge
+from planning.domains.manipulation.judge import JUDGE_SCENE, SapienJudge
 from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, rotation
 from planning.domains.manipulation.model import ArticulatedModel
 
@@ -106,7 +107,7 @@ def front_view(world: CabinetWorld, camera: CameraConfig) -> tuple:
 
 
 def judged_object(family: str, seed: int, root: str | Path, config: ManipulationConfig = ManipulationConfig(),
-                  camera: CameraConfig = CameraConfig(), scene: SceneConfig = SceneConfig(),
+                  camera: CameraConfig = CameraConfig(), scene: SceneConfig = JUDGE_SCENE,
                   tilts_deg: tuple[float, ...] = TILTS_DEG) -> JudgedObject:
     """Generate ``family``/``seed`` under ``root`` (cached), render its front view, build the variant belief,
     the domain over it and the judge. The belief's draws are fixed (oracle streams seeded by ``seed``)."""

@@ -52,7 +52,7 @@ class CloudUpdater:
                 seg = belief.segments[k]
                 points[seg] = move(model.joints[i][k], dq, points[seg])
                 moved |= seg
-        return points[moved_visible_mask(points, moved, self.camera, self.visibility)]
+        return points[moved_visible_mask(points, moved, self.camera, self.visibility, self.before_depth)]
 
     def cloud_log_likelihood(self, cloud: np.ndarray, states: list) -> tuple[np.ndarray, np.ndarray]:
         """(P,) log-likelihoods and (P,) distances (m) of ``cloud`` (N, 3) world for each next state."""

@@ -13,10 +13,13 @@ Task sheet
   executes (a draw of u is a draw from the initial belief's hypotheses).
 - Dynamics (analytic, ``kinematics``): a pull drags the grasp point ``pull_distance`` m along its direction
   (PullH: the face normal made horizontal; PullV: down; Push: into the face) with a force-limited compliant
-  gripper; the link follows its true (state's) joint as far as it can. An Open controller drags the grasp
-  point along its hypothesis' trajectory to that hypothesis' upper limit (a guarded move: it stops at the
-  true joint's limit). Whatever the true joint cannot follow, beyond ``slack``, is pushed into the base
-  when the hand's force limit exceeds the base's sliding friction (``mu * mass * g``).
+  gripper; the link follows its true (state's) joint as far as it can. An Open controller (a stiff arm
+  holding the handle rigidly, ``controllers``) moves the grasp point and the link's orientation along its
+  hypothesis' trajectory to that hypothesis' upper limit (a guarded move: it stops at the true joint's
+  limit); the link follows its true joint to the nearest point, and the arm carries the whole object
+  rigidly the rest of the way: the base moves by how far that carries its centre (``base_geometry``).
+  Whatever the true joint cannot follow, beyond ``slack``, is pushed into the base when the hand's force
+  limit exceeds the base's sliding friction (``mu * mass * g``).
 - Observations: after a pull or Open, the 8 corners of the acted-on link's box (world, 24 numbers) plus
   N(0, ``keypoint_noise``^2) each; likelihood eq. 11 with H = the largest corner distance. ``held`` after
   Pick; ``placed`` / ``blocked`` after Place; ``dragged`` when the base moved too far.
@@ -36,13 +39,13 @@ import numpy as np
 from perception.belief.particles import KinematicBelief
 from planning.core.pomdp import DomainInfo, StepResult, validate_horizon
 from planning.core.spaces import Action, ActionSchema, ContinuousParam, DiscreteChoice
-from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, deviation, follow, move, move_along
-from planning.domains.manipulation.model import ArticulatedModel
+from planning.domains.manipulation.base_geometry import base_box
+from planning.domains.manipulation.controllers import OPENS, PULLS, drag_plan
+from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, deviation, follow, move
+from planning.domains.manipulation.model import ArticulatedModel, ActionSampler
 
 TASKS = ("shelf", "open_drawer", "open_door")
 BACKENDS = ("kinematic", "physics")
-PULLS = ("PullH", "PullV", "Push")
-OPENS = {"OpenDrawer": PRISMATIC, "OpenDoor": REVOLUTE}
 GRAVITY = 9.81
 
 
@@ -58,17 +61,44 @@ class ManipulationConfig:
     """How far a pull / push drags its grasp point, m: enough to see the joint, far below base_limit."""
     pull_force: float = 30.0
     """Force limit of the hand during pulls, N: below the base's friction, so a wrong pull never drags it."""
-    open_force: float = 150.0
-    """Force limit of the Open controllers, N: enough for a stiff drawer, above the base's friction."""
+    open_force: float = 300.0
+    """Force limit of the Open controllers' arm, N: far above any generated cabinet's sliding friction
+    (20-75 N), so a wrong trajectory drags the base; at 200 N the judge drags the same 24 of the 108 benchmark
+    cases (was 150 N on a soft spring, which dragged a base past 0.1 m only 60-90 degrees off)."""
+    open_stiffness: float = 10000.0
+    """Stiffness of the Open controllers' arm, N/m: a stiff trajectory, not a soft spring (its lag at a 30-60 N
+    friction load is 3-6 mm; the pulls keep ``DragConfig``'s 2000 N/m). The stiffest the explicit 1/240 s
+    step integrates on the lightest generated door (0.12 kg, grasped at its face centre: k dt^2 / m_eff ~ 1.1;
+    at 20000 N/m it alternates step to step with a growing amplitude). 8000 / 20000 N/m agree with the
+    judge within a case of 10000. Unstable at the physics backend's optional 1/60 s step."""
+    open_damping: float = 30.0
+    """Damping of the Open controllers' arm, N s/m: 50 made that lightest door alternate step to step
+    (c dt / m_eff ~ 1.3); 30 keeps it below 1."""
+    open_rotational_stiffness: float = 300.0
+    """Rotational stiffness of the Open controllers' grasp, N m/rad (0: a point grasp): an arm holds the handle
+    and turns it with the hypothesis. With a point grasp the cabinet yawed about the handle and absorbed a
+    wrong drawer trajectory (a 40-degree tilt moved the base 0.05-0.08 m, ~0.45 x the deviation); held, it
+    slides by the deviation less 1-5 cm. About the grasped link's own hinge the gain is capped for the link's
+    inertia (``perception.world.gripper.HINGE_STIFFNESS_STEP``). Kinematic-backend outcome agreement over the
+    216 benchmark cases (drawers/doors seeds 0-6): 0.88 / 0.926 / 0.90 at 100 / 300 / 1000 N m/rad."""
+    open_rotational_damping: float = 1.0
+    """Rotational damping of the Open controllers' grasp, N m s/rad."""
+    open_torque: float = 80.0
+    """Torque limit of the Open controllers' grasp, N m (a strong arm's shoulder joint): at 20 N m the heavier
+    drawers 4/5 cabinets still yawed 7-12 degrees under a tilted drawer trajectory, at 80 N m 3-6. Outcome
+    agreement over the 216 benchmark cases at 20 / 40 / 80 N m: kinematic 0.912 / 0.926 / 0.926, physics
+    0.940 / 0.963 / 0.954 (40 and 80 differ by two cases)."""
     base_mass: float = 6.5
     """Mass of the object, kg: the median of the generated cabinets at the world's 250 kg/m^3 (4.2-15.3 kg over
     drawers/doors seeds 0-3 and drawers 5); it sets the physics backend's weight on the table (was 12, a
     0.6 x 0.5 x 0.8 m cabinet, which made that backend miss drags of light cabinets)."""
     base_friction: float = 0.5
     """Sliding friction coefficient between base and table (the world's ``SceneConfig.friction``)."""
-    slack: float = 0.03
-    """Deviation the grasp absorbs without moving the base, m: the spring's stretch at the base's sliding
-    friction (~30-60 N / 2000 N/m); 0.03 fits the judge best (benchmarks/manipulation_backends.py; was 0.01)."""
+    slack: float = 0.04
+    """Deviation the hand absorbs without moving the base, m. With the stiff rigid-grasp Opens the judge's base
+    moves the kinematic deviation less a median 2 cm on drawers (seeds 0-3; 5 cm on the heavier seeds 4-6:
+    friction lag, a few degrees of yaw); 0.04 gave the best outcome-class agreement on both sets
+    (benchmarks/manipulation_backends.py; was 0.03 for the 2000 N/m Open spring, 0.01 before)."""
     base_limit: float = 0.1
     """Base motion that ends the episode with the failure reward, m (the paper's 0.1)."""
     open_fraction: float = 0.6
@@ -77,6 +107,8 @@ class ManipulationConfig:
     """Std of each observed link-corner coordinate, m; also the sigma of eq. 11 in planning."""
     trajectory_points: int = 12
     """Waypoints of an Open controller's trajectory."""
+    affordance_mix: float = 0.7
+    """With affordance scores given, the fraction of pull grasps drawn from the heatmap (the rest uniform)."""
     discount: float = 0.95
     max_steps: int = 10
     backend: str = "kinematic"
@@ -88,9 +120,13 @@ class ManipulationConfig:
             raise ValueError(f"ManipulationConfig.task={self.task!r}, expected one of {TASKS}")
         if self.backend not in BACKENDS:
             raise ValueError(f"ManipulationConfig.backend={self.backend!r}, expected one of {BACKENDS}")
-        for name in ("pull_distance", "pull_force", "open_force", "base_mass", "base_limit", "keypoint_noise"):
+        for name in ("pull_distance", "pull_force", "open_force", "open_stiffness", "base_mass", "base_limit",
+                     "keypoint_noise"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"ManipulationConfig.{name}={getattr(self, name)} must be > 0")
+        for name in ("open_damping", "open_rotational_stiffness", "open_rotational_damping", "open_torque"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"ManipulationConfig.{name}={getattr(self, name)} must be >= 0")
         if not 0 < self.open_fraction <= 1:
             raise ValueError(f"ManipulationConfig.open_fraction={self.open_fraction} must be in (0, 1]")
         validate_horizon(self.task, self.discount, self.max_steps)
@@ -106,7 +142,9 @@ class ManipulationPOMDP:
 
     static_latent = True
 
-    def __init__(self, belief: KinematicBelief, config: ManipulationConfig = ManipulationConfig()):
+    def __init__(self, belief: KinematicBelief, config: ManipulationConfig = ManipulationConfig(),
+                 grasp_scores: np.ndarray | None = None):
+        """grasp_scores: optional (N,) affordance of each belief point; biases the pulls' grasp sampling."""
         self.config, self.model = config, ArticulatedModel(belief)
         k = self.model.num_links
         if config.task != "shelf" and not 0 <= config.target_link < k:
@@ -117,12 +155,14 @@ class ManipulationPOMDP:
         hypothesis = (ContinuousParam("hypothesis", 0.0, 1.0 - 1e-9),)
         continuous = {(f"{c}:{j}",): grasp for j in range(k) for c in PULLS}
         continuous.update({(f"{c}:{j}",): hypothesis for j in range(k) for c in OPENS})
-        self.action_schema = ActionSchema((DiscreteChoice("controller", options),), continuous)
+        self.sampler = ActionSampler(self.model, grasp_scores, config.affordance_mix)
+        self.action_schema = ActionSchema((DiscreteChoice("controller", options),), continuous, self.sampler)
         self._weights = belief.weights()
         self._cum = np.cumsum(self._weights)
         self._drags = {"pull": config.pull_force > config.friction_force,
                        "open": config.open_force > config.friction_force}
         self._log_norm = -math.log(config.keypoint_noise * math.sqrt(2 * math.pi))
+        self._base_centre = base_box(self.model)[0][:3, 3]  # where a rigid grasp's carried base is measured
         self._physics = None
         if config.backend == "physics":  # imported here: the physics backend imports this module
             from planning.domains.manipulation.physics_backend import PhysicsBackend
@@ -133,6 +173,13 @@ class ManipulationPOMDP:
         """A particle drawn by weight, at its observed joint values, hand empty, base unmoved."""
         i = min(int(np.searchsorted(self._cum, rng.random() * self._cum[-1])), len(self._cum) - 1)
         return self.initial_state(i)
+
+    def set_belief_proposal(self, belief) -> None:
+        """Draw the Open controllers' hypotheses from ``belief`` (a ``ParticleBelief`` over this domain's
+        states) from now on; the episode calls it before each decision, for every solver alike."""
+        weights = np.zeros(self.model.num_particles)
+        np.add.at(weights, [s[0] for s in belief.particles], belief.probabilities)
+        self.sampler.set_open_weights(weights)
 
     def initial_state(self, i: int) -> tuple:
         return (i, tuple(float(v) for v in self.model.current[i]), False, 0.0, False)
@@ -178,28 +225,17 @@ class ManipulationPOMDP:
             return self._physics.outcome(i, q, controller, link, params)
         model, cfg = self.model, self.config
         true = model.joints[i][link]
-        qk, c = q[link], model.current[i, link]
-        if controller in OPENS:
-            point = move(true, qk - c, model.default_grasp[link][None])[0]
-            j, plan = model.controller_joint(OPENS[controller], link, params[0])
-            start = model.current[j, link] if j >= 0 else plan.lower  # the controller assumes it starts closed
-            stroke = np.linspace(0.0, max(plan.upper - start, 0.0), cfg.trajectory_points + 1)[1:]
-            gap, value = deviation(true, qk, point, move_along(plan, stroke, point))
-            return value, max(gap - cfg.slack, 0.0) if self._drags["open"] else 0.0
-        point = move(true, qk - c, model.grasp_point(link, params[0], params[1])[None])[0]
-        normal = model.normals[link]
-        if controller == "PullH":
-            d = np.array([normal[0], normal[1], 0.0])
-            d = d / max(np.linalg.norm(d), 1e-9)
-        elif controller == "PullV":
-            d = np.array([0.0, 0.0, -1.0])
-        else:
-            d = -normal
-        target = point + cfg.pull_distance * d
-        if self._drags["pull"]:
-            gap, value = deviation(true, qk, point, target[None])
+        shift = q[link] - model.current[i, link]
+        plan = drag_plan(model, cfg, controller, link, params, lambda p: move(true, shift, p[None])[0])
+        rigid = plan.hand.rotational_stiffness > 0  # the hand also commands the link's orientation
+        if self._drags["open" if controller in OPENS else "pull"]:
+            rotations = plan.rotations if rigid else None
+            gap, value = deviation(true, q[link], plan.point, plan.waypoints, rotations=rotations,
+                                   centre=self._base_centre)
             return value, max(gap - cfg.slack, 0.0)
-        return float(follow(true, qk, point, target[None])[0]), 0.0
+        if controller in OPENS:
+            return deviation(true, q[link], plan.point, plan.waypoints)[1], 0.0
+        return float(follow(true, q[link], plan.point, plan.waypoints)[-1]), 0.0
 
     def link_corners(self, i: int, q: tuple, link: int) -> np.ndarray:
         """(8, 3) world corners of ``link``'s box at joint values ``q`` of hypothesis ``i``."""

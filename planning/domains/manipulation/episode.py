@@ -53,6 +53,7 @@ def run_judged_episode(domain: ManipulationPOMDP, planner, judge: SapienJudge, a
     discount = 1.0
     for _ in range(domain.info.max_steps):
         t0 = time.perf_counter()
+        domain.set_belief_proposal(belief)
         action, _ = planner.plan(belief, agent_rng)
         out.planning_seconds.append(time.perf_counter() - t0)
         outcome = judge.execute(action)

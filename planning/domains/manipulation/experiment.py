@@ -4,7 +4,8 @@ The object of episode ``e`` is the generator's seed ``object_seed + e`` of the t
 seeds by default: the detector trains on seeds below 100000). The belief is either the detector's
 (``perception.belief.build``, with the configured noise) or the oracle's (truth plus structured errors,
 the perception-free ablation). The target link is drawn among the true links of the task's kind that some
-candidate link of the belief covers; a target no candidate covers is a perception miss.
+candidate link of the belief covers (the largest such candidate when several cover it); a target no
+candidate covers is a perception miss.
 """
 from __future__ import annotations
 
@@ -22,7 +23,7 @@ from perception.world.camera import CameraConfig, HeadCamera
 from perception.world.scene import CabinetWorld, SceneConfig
 from perception.world.views import sample_view
 from planning.domains.manipulation.domain import ManipulationConfig, ManipulationPOMDP
-from planning.domains.manipulation.judge import SapienJudge, candidate_link_names
+from planning.domains.manipulation.judge import JUDGE_SCENE, SapienJudge, candidate_link_names
 
 TASK_FAMILY = {"shelf": "mixed", "open_drawer": "drawers", "open_door": "doors"}
 TASK_JOINT = {"open_drawer": "prismatic", "open_door": "revolute"}
@@ -38,6 +39,9 @@ class EpisodeSetupConfig:
     """oracle (truth + structured errors) or detector (the trained detector with its noise model)."""
     camera: CameraConfig = field(default_factory=lambda: CameraConfig(width=128, height=128))
     oracle: OracleConfig = field(default_factory=OracleConfig)
+    scene: SceneConfig = field(default_factory=lambda: JUDGE_SCENE)
+    """The judge's world (``judge.JUDGE_SCENE``: parts held still at rest that open for a pull along their
+    joint), not the render stage's ``SceneConfig()``."""
 
     def __post_init__(self) -> None:
         if self.belief not in ("oracle", "detector"):
@@ -64,27 +68,34 @@ def object_description(task: str, seed: int, objects_dir: Path):
 
 
 def setup_episode(task: str, episode: int, setup: EpisodeSetupConfig, domain_config: ManipulationConfig,
-                  objects_dir: Path, rng: np.random.Generator, belief_builder=None) -> EpisodeSetup:
+                  objects_dir: Path, rng: np.random.Generator, belief_builder=None,
+                  grasp_scorer=None) -> EpisodeSetup:
     """Build everything episode ``episode`` needs; ``belief_builder(world, camera, rng) -> KinematicBelief``
-    replaces the oracle (the detector path supplies one)."""
+    replaces the oracle (the detector path supplies one); ``grasp_scorer(frame, belief) -> (N,)`` biases the
+    pulls' grasps (the affordance model)."""
     desc = object_description(task, setup.object_seed + episode, objects_dir)
-    world = CabinetWorld(desc, SceneConfig())
+    world = CabinetWorld(desc, setup.scene)
     camera = HeadCamera(world.scene, setup.camera)
     camera.set_pose(sample_view(world, setup.camera, rng))
     if belief_builder is None:
         belief = oracle_belief(world, camera.capture(), setup.oracle, rng)
     else:
         belief = belief_builder(world, camera, rng)
-    names = candidate_link_names(world, camera.capture(), belief)
+    frame = camera.capture()
+    names = candidate_link_names(world, frame, belief)
     target_name, target = None, 0
     if task != "shelf":
         kinds = {j.child: ("revolute" if j.type == "continuous" else j.type) for j in desc.movable_joints}
         options = [(k, n) for k, n in enumerate(names) if kinds.get(n) == TASK_JOINT[task]]
         if not options:
             raise PerceptionMiss(f"{desc.name}: no candidate link covers a {TASK_JOINT[task]} link ({names})")
-        target, target_name = options[int(rng.integers(len(options)))]
+        covered = sorted({n for _, n in options})
+        target_name = covered[int(rng.integers(len(covered)))]
+        sizes = belief.segments.sum(axis=1)  # duplicate candidates of one part: the largest is the target
+        target = max((k for k, n in options if n == target_name), key=lambda k: sizes[k])
     config = ManipulationConfig(**{**domain_config.__dict__, "task": task, "target_link": target})
-    domain = ManipulationPOMDP(belief, config)
+    scores = None if grasp_scorer is None else grasp_scorer(frame, belief)
+    domain = ManipulationPOMDP(belief, config, scores)
     judge = SapienJudge(world, domain, target_name)
     closest = 0 if belief.meta.get("source") == "oracle" else None
     return EpisodeSetup(world, belief, domain, judge, target_name, closest)

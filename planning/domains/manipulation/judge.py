@@ -2,6 +2,8 @@
 
 The robot is a floating force-limited gripper (``perception.world.gripper``), as Where2Act uses: it acts
 exactly where the controllers say, so outcomes depend on the kinematic model and not on an arm's reach.
+What each action does with it (grasp point, waypoints, gains) is ``controllers.drag_plan``, shared with the
+physics backend: pulls are a compliant 2000 N/m spring, Opens a stiff arm holding the handle rigidly.
 The small object to put away is symbolic: Pick always succeeds; Place succeeds when the true target link
 is open by ``open_fraction`` of its range (shelf: always). A candidate link of the belief is mapped to the
 true link most of its points land on in the belief's first view (segmentation); a grasp point keeps its
@@ -17,10 +19,18 @@ import numpy as np
 import sapien
 
 from perception.world.camera import CameraConfig, Frame, HeadCamera
-from perception.world.gripper import DragConfig, drag_link
-from perception.world.scene import CabinetWorld
-from planning.domains.manipulation.domain import OPENS, ManipulationPOMDP
-from planning.domains.manipulation.kinematics import move_along
+from perception.world.gripper import drag_link
+from perception.world.scene import CabinetWorld, SceneConfig
+from planning.domains.manipulation.controllers import drag_plan
+from planning.domains.manipulation.domain import ManipulationPOMDP
+
+
+JUDGE_SCENE = SceneConfig(hold_force_limit=0.5)
+"""The world judged episodes run in: ``SceneConfig``'s defaults (the render stage's world) but holding drives
+of 0.5 N / N m (flaps: 1.5x their gravity load). At the default 5 N m a hinge needed ~40 N at the face, more
+than a light cabinet's 27-32 N sliding friction, so pulling a TRUE door along its hinge slid the base
+instead (doors seeds 0, 2, 3); at 0.5 every true-axis Open of drawers / doors / mixed seeds 0-6 opens fully
+with the base unmoved, and 2 s at rest with open parts moves nothing (<= 0.002 mm; joints <= 2e-4)."""
 
 
 def camera_pose(extrinsics: np.ndarray) -> sapien.Pose:
@@ -117,29 +127,16 @@ class SapienJudge:
         return Outcome(("cloud", cloud), 0.0, False, base, self.world.get_joint_positions(), frame)
 
     def _drag(self, controller: str, link: int, params: tuple) -> None:
-        model, cfg = self.domain.model, self.cfg
         true_link = self.link_of[link]
         joints = [jt.child for jt in self.world.desc.movable_joints]
-        joint_index = joints.index(true_link) if true_link in joints else None
-        if controller in OPENS:
-            point = self._current(true_link, model.default_grasp[link])
-            j, plan = model.controller_joint(OPENS[controller], link, params[0])
-            stroke = np.linspace(0.0, max(plan.upper - (model.current[j, link] if j >= 0 else plan.lower), 0.0),
-                                 cfg.trajectory_points + 1)[1:]
-            waypoints = move_along(plan, stroke, point)
-            drag = DragConfig(max_force=cfg.open_force, stop_at_limit=True)
-        else:
-            point = self._current(true_link, model.grasp_point(link, params[0], params[1]))
-            normal = model.normals[link]
-            if controller == "PullH":
-                d = np.array([normal[0], normal[1], 0.0]) / max(np.linalg.norm(normal[:2]), 1e-9)
-            elif controller == "PullV":
-                d = np.array([0.0, 0.0, -1.0])
-            else:
-                d = -normal
-            waypoints = (point + cfg.pull_distance * d)[None]
-            drag = DragConfig(max_force=cfg.pull_force)
-        drag_link(self.world, true_link, point, waypoints, drag, joint_index)
+        plan = drag_plan(self.domain.model, self.cfg, controller, link, params,
+                         lambda p: self._current(true_link, p))
+        drag_link(self.world, true_link, plan.point, plan.waypoints, plan.hand,
+                  joints.index(true_link) if true_link in joints else None, plan.rotations)
+        # The hand lets go: the parts stay where they were moved (friction), so the holding drives take
+        # the new joint values as their targets instead of pulling the parts back to the old ones.
+        self.world.set_joint_positions(self.world.get_joint_positions())
+        self.world.step(int(0.25 / self.world.config.timestep))
 
 
 def _project(frame: Frame, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

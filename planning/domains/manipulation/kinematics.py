@@ -4,7 +4,8 @@ A joint is (type, axis a, origin o, lower, upper) in the world frame; its value 
 radians (revolute, right-handed about a). ``move(joint, dq, x)`` moves link points x (n, 3) by dq from
 where they are. A compliant gripper dragging a link point towards a target moves the joint to the value
 whose point is nearest the target (``follow``); what it cannot follow is the deviation that the gripper's
-force then pushes into the object's base (``deviation``).
+force then pushes into the object's base (``deviation``; with a rigid grasp the link's orientation is
+commanded too, and the base is carried by the rotation the joint cannot follow).
 """
 from __future__ import annotations
 
@@ -54,6 +55,15 @@ def move_along(joint: Joint, dq: np.ndarray, point: np.ndarray) -> np.ndarray:
     return np.broadcast_to(point, (len(dq), 3)).copy()
 
 
+def rotations_along(joint: Joint, dq: np.ndarray) -> np.ndarray:
+    """(T, 3, 3) world-frame rotations of the link after each motion ``dq`` (T,) of the joint (identity
+    for PRISMATIC and FIXED)."""
+    dq = np.asarray(dq, dtype=np.float64)
+    if joint.kind == REVOLUTE:
+        return rotation(joint.axis, dq)
+    return np.broadcast_to(np.eye(3), (len(dq), 3, 3)).copy()
+
+
 def follow(joint: Joint, q: float, point: np.ndarray, targets: np.ndarray) -> np.ndarray:
     """(T,) joint values a compliant pull reaches when link ``point`` (3,), now at joint value ``q``, is
     dragged towards each of ``targets`` (T, 3): the value within the limits whose point is nearest
@@ -73,17 +83,25 @@ def follow(joint: Joint, q: float, point: np.ndarray, targets: np.ndarray) -> np
     return np.clip(q + dq, joint.lower, joint.upper)
 
 
-def deviation(true: Joint, q: float, point: np.ndarray, targets: np.ndarray,
-              guard: float = 1e-3) -> tuple[float, float]:
+def deviation(true: Joint, q: float, point: np.ndarray, targets: np.ndarray, guard: float = 1e-3,
+              rotations: np.ndarray | None = None, centre: np.ndarray | None = None) -> tuple[float, float]:
     """Drag a link ``point`` (3,) of the ``true`` joint at value ``q`` through ``targets`` (T, 3) in order.
 
-    Returns (largest distance between a target and where the point could follow, metres; final joint
-    value). A guarded move: once the joint reaches its limit in the direction of motion (within ``guard``)
-    the controller stops, so pulling past a drawer's stop does not count as deviation.
+    Returns (largest deviation, metres; final joint value). The deviation at a target is the distance
+    between it and where the point could follow. With ``rotations`` (T, 3, 3), the link's commanded
+    world-frame rotation at each target (a rigid grasp), it is how far the base point ``centre`` (3,) moves
+    when the hand carries the whole object rigidly from where the link could follow to the commanded pose.
+    A guarded move: once the joint reaches its limit in the direction of motion (within ``guard``) the
+    controller stops, so pulling past a drawer's stop does not count as deviation.
     """
     values = follow(true, q, point, targets)
     reached = move_along(true, values - q, point)
-    gaps = np.linalg.norm(np.asarray(targets) - reached, axis=1)
+    if rotations is None:
+        gaps = np.linalg.norm(np.asarray(targets) - reached, axis=1)
+    else:
+        residual = np.asarray(rotations) @ np.swapaxes(rotations_along(true, values - q), 1, 2)
+        carried = np.einsum("tij,tj->ti", residual, centre - reached) + targets
+        gaps = np.linalg.norm(carried - centre, axis=1)
     if true.kind != FIXED:
         at_limit = np.nonzero((values >= true.upper - guard) | (values <= true.lower + guard))[0]
         at_limit = at_limit[np.abs(values[at_limit] - q) > guard]  # a limit it moved onto, not started at

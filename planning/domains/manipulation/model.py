@@ -41,6 +41,8 @@ class ArticulatedModel:
         self.current = belief.current.copy()
         viewer = np.linalg.inv(belief.extrinsics)[:, :3, 3].mean(axis=0)
         self.keypoints, self.normals, self.grasp_cells, self.default_grasp = [], [], [], []
+        self.point_cells: list[np.ndarray] = []
+        """Per link, the flat grasp cell (a * GRASP_GRID + b) of each of its points (belief order)."""
         for j in range(k):
             pts = belief.points[belief.segments[j]]
             axes, centre = _frame(pts, viewer)
@@ -50,6 +52,9 @@ class ArticulatedModel:
             self.keypoints.append(corners @ axes + centre)
             self.normals.append(axes[2])
             self.grasp_cells.append(self._cells(pts, local, lo, hi))
+            cell = np.clip(((local[:, :2] - lo[:2]) / np.maximum(hi[:2] - lo[:2], 1e-9) * GRASP_GRID).astype(int),
+                           0, GRASP_GRID - 1)
+            self.point_cells.append(cell[:, 0] * GRASP_GRID + cell[:, 1])
             self.default_grasp.append(pts[np.argmin(np.linalg.norm(local[:, :2], axis=1))])
         self.by_kind = {kind: [[i for i in range(m) if self.joints[i][j].kind == kind] for j in range(k)]
                         for kind in (PRISMATIC, REVOLUTE)}
@@ -90,3 +95,62 @@ class ArticulatedModel:
 
     def is_fixed(self, particle: int, link: int) -> bool:
         return self.joints[particle][link].kind == FIXED
+
+
+class ActionSampler:
+    """The action schema's sampler of controller parameters.
+
+    Pulls: the grasp (u, v) comes, with probability ``mix``, from a grasp cell drawn in proportion to the
+    affordance scores of the link's points in it (Where2Act's bias, the paper's Sec. V-A), else uniformly.
+    ``point_scores``: (N,) actionability in [0, 1] of every belief point, or None (uniform grasps).
+    Opens: the hypothesis the controller executes is drawn from ``open_weights`` (particle weights, set by
+    the episode to the current belief: the controller is parameterised by what the robot believes), or
+    uniformly over the initial particles when unset.
+    """
+
+    def __init__(self, model: ArticulatedModel, point_scores: np.ndarray | None = None, mix: float = 0.7):
+        if not 0 <= mix <= 1:
+            raise ValueError(f"ActionSampler.mix={mix} must be in [0, 1]")
+        self.model, self.mix, self.cumulative = model, mix, []
+        self.open_cumulative: dict[tuple[int, int], tuple[list[int], np.ndarray]] = {}
+        if point_scores is None:
+            self.cumulative = [None] * model.num_links
+            return
+        scores = np.asarray(point_scores, np.float64)
+        if scores.shape != (len(model.belief.points),):
+            raise ValueError(f"ActionSampler: {scores.shape} scores for {len(model.belief.points)} belief points")
+        for k, cells in enumerate(model.point_cells):
+            total = np.bincount(cells, scores[model.belief.segments[k]], minlength=GRASP_GRID ** 2)
+            count = np.bincount(cells, minlength=GRASP_GRID ** 2)
+            mean = np.where(count > 0, total / np.maximum(count, 1), 0.0)
+            self.cumulative.append(np.cumsum(mean) / mean.sum() if mean.sum() > 0 else None)
+
+    def set_open_weights(self, weights: np.ndarray | None) -> None:
+        """(M,) weights of the particles (None: uniform) for the Open controllers' hypothesis draws."""
+        self.open_cumulative = {}
+        if weights is None:
+            return
+        weights = np.asarray(weights, np.float64)
+        for kind, per_link in self.model.by_kind.items():
+            for link, ids in enumerate(per_link):
+                w = weights[ids] if ids else np.zeros(0)
+                if len(ids) and w.sum() > 0:
+                    self.open_cumulative[(kind, link)] = (ids, np.cumsum(w) / w.sum())
+
+    def __call__(self, prefix: tuple, rng) -> tuple[float, ...]:
+        controller, link = prefix[0].split(":")
+        link = int(link)
+        if controller.startswith("Open"):
+            kind = PRISMATIC if controller == "OpenDrawer" else REVOLUTE
+            found = self.open_cumulative.get((kind, link))
+            if found is None:
+                return (rng.random() * (1.0 - 1e-9),)
+            ids, cumulative = found
+            pick = ids[min(int(np.searchsorted(cumulative, rng.random())), len(ids) - 1)]
+            return (self.model.controller_param(kind, link, pick),)
+        cumulative = self.cumulative[link]
+        if cumulative is None or rng.random() >= self.mix:
+            return (rng.random(), rng.random())
+        cell = min(int(np.searchsorted(cumulative, rng.random())), GRASP_GRID ** 2 - 1)
+        a, b = divmod(cell, GRASP_GRID)
+        return ((a + rng.random()) / GRASP_GRID, (b + rng.random()) / GRASP_GRID)

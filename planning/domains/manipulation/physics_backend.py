@@ -1,8 +1,8 @@
 """The physics dynamics backend: a particle's kinematic hypothesis built as a SAPIEN articulation, driven by
-the judge's own spring gripper.
+the judge's own gripper and controllers (``controllers.drag_plan``).
 
 For particle i of a ``KinematicBelief`` the articulation is: a FREE base (a box over the belief's body
-points -- those on no candidate link -- in the object's front frame, ``ManipulationConfig.base_mass`` kg,
+points -- ``base_geometry.base_box`` -- in the object's front frame, ``ManipulationConfig.base_mass`` kg,
 friction ``base_friction``) standing on a static table whose top is the lowest observed point; and one
 child link per candidate link (a thin box over its segment points, ``link_mass`` kg) on the hypothesised
 joint (prismatic / revolute with its limits, welded when the particle says fixed). Child links collide with
@@ -11,27 +11,30 @@ the hand cannot move along the joint goes into the base through the joint, as in
 
 ``outcome(i, q, controller, link, params)`` restores particle i's scene (PhysX pack/unpack; built once and
 cached), sets the joint values ``q`` and runs ``perception.world.gripper.drag_link`` with the grasp point,
-waypoints, force limit and guard that ``judge.SapienJudge`` uses. World frame, metres, radians, newtons.
+waypoints, rotations, hand and guard of ``controllers.drag_plan``, as ``judge.SapienJudge`` does. World
+frame, metres, radians, newtons. The stiff Open arm needs the 1/240 s step: at 1/60 s it is unstable
+(outcome-class agreement 0.86, joint values 0.44 on the benchmark).
 No render system: these scenes have no cameras and no visuals.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import sapien
 
 from perception.world.articulation import axis_frame
-from perception.world.gripper import DragConfig, drag_link
-from planning.domains.manipulation.domain import GRAVITY, OPENS, ManipulationConfig
-from planning.domains.manipulation.kinematics import FIXED, PRISMATIC, REVOLUTE, Joint, move, move_along
+from perception.world.gripper import drag_link
+from planning.domains.manipulation.base_geometry import MIN_BASE_DEPTH, base_box
+from planning.domains.manipulation.controllers import drag_plan
+from planning.domains.manipulation.domain import GRAVITY, ManipulationConfig
+from planning.domains.manipulation.kinematics import FIXED, PRISMATIC, REVOLUTE, Joint, move
 from planning.domains.manipulation.model import ArticulatedModel
 
 
 @dataclass(frozen=True)
 class PhysicsBackendConfig:
-    """How a hypothesis becomes a SAPIEN scene (the hand's gains are ``DragConfig``'s defaults, as the judge's)."""
+    """How a hypothesis becomes a SAPIEN scene (the hand is ``controllers.drag_plan``'s, as the judge's)."""
 
     timestep: float = 1 / 240
     """Physics step, s (the judge's ``SceneConfig.timestep``)."""
@@ -40,7 +43,7 @@ class PhysicsBackendConfig:
     (and the sliding friction) is ``ManipulationConfig.friction_force`` as in the kinematic backend."""
     link_thickness: float = 0.02
     """Thickness of a candidate link's box along its face normal, m (observed faces are flat)."""
-    min_base_depth: float = 0.3
+    min_base_depth: float = MIN_BASE_DEPTH
     """Smallest depth of the base box behind its front, m (a single view may see only the front)."""
     joint_friction: float = 0.05
     """PhysX joint friction coefficient (the judge's ``SceneConfig.joint_friction``)."""
@@ -48,32 +51,9 @@ class PhysicsBackendConfig:
     """Stiffness of the drive holding each joint at its set value (``SceneConfig.hold_stiffness``)."""
     hold_damping: float = 50.0
     """Damping of the holding drive (``SceneConfig.hold_damping``)."""
-    hold_force_limit: float = 5.0
+    hold_force_limit: float = 0.5
     """Force (N) / torque (N m) limit of the holding drive, raised to 1.5x the link's gravity load
-    (``SceneConfig.hold_force_limit``)."""
-
-
-def drag_plan(model: ArticulatedModel, config: ManipulationConfig, controller: str, link: int, params: tuple,
-              locate: Callable[[np.ndarray], np.ndarray]) -> tuple[np.ndarray, np.ndarray, DragConfig]:
-    """(grasp point (3,), waypoints (T, 3), hand settings) of one pull or Open, as ``SapienJudge._drag``
-    computes them; ``locate`` maps a point observed on ``link`` in the first view to where it is now."""
-    if controller in OPENS:
-        point = locate(model.default_grasp[link])
-        j, plan = model.controller_joint(OPENS[controller], link, params[0])
-        start = model.current[j, link] if j >= 0 else plan.lower  # the controller assumes it starts closed
-        stroke = np.linspace(0.0, max(plan.upper - start, 0.0), config.trajectory_points + 1)[1:]
-        return point, move_along(plan, stroke, point), DragConfig(max_force=config.open_force, stop_at_limit=True)
-    point = locate(model.grasp_point(link, params[0], params[1]))
-    normal = model.normals[link]
-    if controller == "PullH":
-        d = np.array([normal[0], normal[1], 0.0]) / max(np.linalg.norm(normal[:2]), 1e-9)
-    elif controller == "PullV":
-        d = np.array([0.0, 0.0, -1.0])
-    elif controller == "Push":
-        d = -normal
-    else:
-        raise ValueError(f"drag_plan: unknown controller {controller!r}, expected PullH/PullV/Push or {tuple(OPENS)}")
-    return point, (point + config.pull_distance * d)[None], DragConfig(max_force=config.pull_force)
+    (``judge.JUDGE_SCENE.hold_force_limit``, the judge's world; was 5, the render stage's)."""
 
 
 def _pose(rotation: np.ndarray, position: np.ndarray) -> np.ndarray:
@@ -114,7 +94,7 @@ class HypothesisWorld:
         self.scene = sapien.Scene([sapien.physx.PhysxCpuSystem()])
         self.scene.set_timestep(physics.timestep)
         material = sapien.physx.PhysxMaterial(config.base_friction, config.base_friction, 0.0)
-        base_pose, half, table_top = self._base_box(model)
+        base_pose, half, table_top = base_box(model, physics.min_base_depth)
         self._add_table(material, base_pose, half, table_top)
         builder = self.scene.create_articulation_builder()
         base = builder.create_link_builder()
@@ -151,25 +131,6 @@ class HypothesisWorld:
         self.rest_state = self.scene.physx_system.pack()
 
     # --- geometry ----------------------------------------------------------------------------------
-    def _base_box(self, model: ArticulatedModel) -> tuple[np.ndarray, np.ndarray, float]:
-        """(base pose (4, 4) at the box centre, x pointing into the object; (3,) half extents; table top z)."""
-        points = model.belief.points
-        body = points[~model.belief.segments.any(axis=0)]
-        if len(body) < 4:
-            body = points
-        front = np.sum([n * np.array([1.0, 1.0, 0.0]) for n in model.normals], axis=0)
-        if np.linalg.norm(front) < 1e-6:
-            front = np.array([-1.0, 0.0, 0.0])
-        x = -front / np.linalg.norm(front)
-        rot = np.stack([x, np.cross([0.0, 0.0, 1.0], x), [0.0, 0.0, 1.0]], axis=1)
-        local = body @ rot
-        lo, hi = local.min(axis=0), local.max(axis=0)
-        top = float(points[:, 2].min())  # the oracle and the belief stage drop points below the table
-        lo[2] = top
-        hi[0] = max(hi[0], lo[0] + self.config.min_base_depth)
-        centre = rot @ ((lo + hi) / 2)
-        return _pose(rot, centre), (hi - lo) / 2, top
-
     @staticmethod
     def _link_box(model: ArticulatedModel, k: int, thickness: float) -> tuple[np.ndarray, np.ndarray]:
         """World pose (4, 4) and full size (3,) of candidate link ``k``'s box (rows of its face frame)."""
@@ -257,7 +218,7 @@ class PhysicsBackend:
         world.reset(np.asarray(q, np.float64))
         joint = self.model.joints[i][link]
         shift = q[link] - self.model.current[i, link]
-        point, waypoints, drag = drag_plan(self.model, self.config, controller, link, params,
-                                           lambda p: move(joint, shift, p[None])[0])
-        drag_link(world, f"link_{link}", point, waypoints, drag, None if joint.kind == FIXED else link)
+        plan = drag_plan(self.model, self.config, controller, link, params, lambda p: move(joint, shift, p[None])[0])
+        drag_link(world, f"link_{link}", plan.point, plan.waypoints, plan.hand, None if joint.kind == FIXED else link,
+                  plan.rotations)
         return float(world.get_joint_positions()[link]), world.base_displacement()

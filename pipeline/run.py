@@ -1,0 +1,125 @@
+"""The main job: assets -> render -> train detector -> collect interactions -> train affordance -> belief -> plan.
+
+    python -m pipeline.run                         # the embedded small default (minutes on 2 CPU cores)
+    python -m pipeline.run experiment=run_full     # the same pipeline at GPU size (device=cuda)
+    python -m pipeline.run task=open_door planner=pomcpow
+
+Every stage is the stage's own command (``pipeline.render``, ``pipeline.train_detector``, ...) composed with
+the overrides under ``stages.<name>`` plus the links to the stages before it. A stage's output folder is
+``data/pipeline/<stage>_<hash>`` with the hash of its resolved config (upstream folders included, so a
+change upstream rebuilds everything after it); a folder holding ``stage_complete.json`` is reused as it is,
+and an interrupted stage resumes inside its folder (shards, checkpoints, episodes are all resumable).
+Ends with ``summary.json`` (per stage: seconds or reused; the plan's success, return, steps) and prints it.
+"""
+# No ``from __future__ import annotations``: Hydra reads the schema annotations at runtime.
+import dataclasses
+import hashlib
+import json
+import logging
+import time
+from pathlib import Path
+from typing import Any
+
+import hydra
+from hydra import compose
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, DictConfig, OmegaConf
+
+import pipeline  # noqa: F401  (registers ${repo_root:})
+
+log = logging.getLogger(__name__)
+MARKER = "stage_complete.json"
+TASK_FAMILY = {"shelf": "mixed", "open_drawer": "drawers", "open_door": "doors"}
+
+
+@dataclasses.dataclass
+class RunSchema:
+    paths: Any = MISSING
+    task: str = "open_drawer"
+    planner: str = "strug"  # the plan stage's solver (a name in conf/solver/)
+    device: str = "cpu"
+    out_dir: str = MISSING
+    stages: Any = dataclasses.field(default_factory=dict)
+    """Per stage (render, train_detector, collect_interactions, train_affordance, belief, plan): a list of
+    that stage's command-line overrides."""
+
+
+ConfigStore.instance().store(name="run_schema", node=RunSchema)
+
+
+def stage_hash(cfg: DictConfig) -> str:
+    """Hash of a composed stage config without its output folder and display flags."""
+    c = OmegaConf.to_container(cfg, resolve=True)
+    for key in ("out_dir", "progress", "hydra"):
+        c.pop(key, None)
+    return hashlib.sha256(json.dumps(c, sort_keys=True, default=str).encode()).hexdigest()[:12]
+
+
+def run_stage(name: str, config_name: str, overrides: list[str], root: Path, fn) -> tuple[Path, dict]:
+    """Compose stage ``name``, reuse its folder if complete, else run ``fn(cfg)`` there and mark it done."""
+    cfg = compose(config_name=config_name, overrides=overrides + ["out_dir=/unset"])
+    out = root / f"{name}_{stage_hash(cfg)}"
+    marker = out / MARKER
+    if marker.is_file():
+        log.info("%s: reusing %s", name, out)
+        return out, {**json.loads(marker.read_text()), "reused": True}
+    cfg = compose(config_name=config_name, overrides=overrides + [f"out_dir={out}"])
+    log.info("%s: running in %s", name, out)
+    start = time.perf_counter()
+    result = fn(cfg)
+    record = {"seconds": time.perf_counter() - start, "out_dir": str(out), "reused": False,
+              "result": json.loads(json.dumps(result, default=str))}
+    out.mkdir(parents=True, exist_ok=True)
+    tmp = out / (MARKER + ".tmp")
+    tmp.write_text(json.dumps(record, indent=2) + "\n")
+    tmp.replace(marker)
+    return out, record
+
+
+def run(cfg: DictConfig) -> dict:
+    from pipeline import belief, collect_interactions, plan, render, train_affordance, train_detector
+
+    root = Path(cfg.out_dir)
+    s = {k: list(v) for k, v in OmegaConf.to_container(cfg.stages, resolve=True).items()}
+    family = TASK_FAMILY[cfg.task]
+    summary: dict[str, Any] = {"task": cfg.task, "planner": cfg.planner, "stages": {}}
+    device = [f"device={cfg.device}"]
+    data, rec = run_stage("render", "render", s.get("render", []), root, render.run)
+    summary["stages"]["render"] = rec
+    ckpt, rec = run_stage("train_detector", "train_detector", s.get("train_detector", []) + device + [f"dataset={data}"],
+                          root, train_detector.run)
+    summary["stages"]["train_detector"] = rec
+    inter, rec = run_stage("collect_interactions", "collect_interactions", s.get("collect_interactions", []), root,
+                           collect_interactions.run)
+    summary["stages"]["collect_interactions"] = rec
+    aff, rec = run_stage("train_affordance", "train_affordance",
+                         s.get("train_affordance", []) + device + [f"dataset={inter}"], root, train_affordance.run)
+    summary["stages"]["train_affordance"] = rec
+    bel, rec = run_stage("belief", "belief", s.get("belief", []) + device + [f"checkpoint={ckpt}", f"object={family}"],
+                         root, belief.run)
+    summary["stages"]["belief"] = rec
+    planned, rec = run_stage("plan", "plan", s.get("plan", []) + [
+        f"task={cfg.task}", f"solver={cfg.planner}", "belief=detector", f"detector_checkpoint={ckpt}",
+        f"affordance_checkpoint={aff}", f"device={cfg.device}",
+        f"objects_dir={root / 'objects'}"], root, plan.run)
+    summary["stages"]["plan"] = rec
+    results = json.loads((planned / "results.json").read_text())
+    summary["plan"] = {k: results[k] for k in ("mean", "stderr", "success_rate", "drag_rate", "mean_steps",
+                                                "mean_decision_seconds", "perception_misses", "episodes")}
+    summary["pictures"] = sorted(str(p) for p in list(planned.glob("episode_*.png")) + list(bel.glob("*.png")))
+    (root / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+    lines = [f"{n:22s} " + ("reused" if r["reused"] else "%.1f s" % r["seconds"]) for n, r in summary["stages"].items()]
+    print("\n".join(["pipeline.run summary (" + str(root) + ")"] + lines))
+    print(f"plan: {cfg.planner} on {cfg.task}: return {results['mean']:.2f} +- {results['stderr']:.2f}, success "
+          f"{results['success_rate']:.2f}, steps {results['mean_steps']:.1f}, decision {results['mean_decision_seconds']:.2f} s")
+    print("pictures: " + ", ".join(summary["pictures"]))
+    return summary
+
+
+@hydra.main(config_path="../conf", config_name="run", version_base="1.3")
+def main(cfg: DictConfig) -> dict:
+    return run(cfg)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,58 @@
+"""The main job end to end on a tiny config: every stage runs, links to the one before, and is reused on a rerun.
+
+The models are trained for a few steps only (a machinery check, not accuracy; the detector at a vanishing
+learning rate, so it stays the random initialisation whose masks land on the object); it keeps every
+detection (score thresholds 0) so the belief stage has candidate links to work with.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from conftest_world import require_renderer  # noqa: E402
+
+TINY_DETECTOR = ["train.steps=2", "train.checkpoint_every=2", "train.image_every=0", "train.warmup_steps=1",
+                 "train.batch_size=2", "train.lr=1e-12", "model.fpn_channels=32", "model.box_head_dim=64", "model.mask_head_channels=32",
+                 "model.motion_hidden=64", "model.rpn_batch_size=32", "model.box_batch_size=32",
+                 "model.score_threshold=0.0"]
+
+
+def overrides(root: Path) -> list[str]:
+    stages = {
+        "render": ["object=drawers", "num_objects=2", "configs=1", "views=2", "num_shards=1"],
+        "train_detector": TINY_DETECTOR,
+        "collect_interactions": ["object=drawers", "num_objects=1", "configs=1", "pixels=4", "num_shards=1"],
+        "train_affordance": ["train.steps=2", "train.checkpoint_every=2", "train.batch_size=2"],
+        "belief": ["views=2", "belief.n_samples=2", "belief.min_detection_points=1", "belief.num_particles=8", "noise.score_threshold=0.0"],
+        "plan": ["episodes=1", "num_particles=8", "solver.num_sims=10", "domain.max_steps=2", "belief_views=2",
+                 "noise.score_threshold=0.0", "belief_config.n_samples=2", "belief_config.min_detection_points=1", "draw_episodes=1",
+                 "object_seed=100003"],
+    }
+    out = [f"out_dir={root}", "planner=pomcpow", "hydra.run.dir=" + str(root / "hydra")]
+    for name, values in stages.items():
+        out.append(f"stages.{name}=[" + ",".join(f"'{v}'" for v in values) + "]")
+    return out
+
+
+def test_pipeline_run_tiny_end_to_end(tmp_path):
+    require_renderer()
+    import subprocess
+
+    repo = Path(__file__).resolve().parents[2]
+    cmd = [sys.executable, "-m", "pipeline.run"] + overrides(tmp_path)
+    first = subprocess.run(cmd, cwd=repo, capture_output=True, text=True, timeout=900)
+    assert first.returncode == 0, first.stdout[-3000:] + first.stderr[-3000:]
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert set(summary["stages"]) == {"render", "train_detector", "collect_interactions", "train_affordance",
+                                      "belief", "plan"}
+    assert not any(r["reused"] for r in summary["stages"].values())
+    assert summary["plan"]["episodes"] == 1 and any(p.endswith("episode_0.png") for p in summary["pictures"])
+    second = subprocess.run(cmd, cwd=repo, capture_output=True, text=True, timeout=600)
+    assert second.returncode == 0, second.stderr[-3000:]
+    again = json.loads((tmp_path / "summary.json").read_text())
+    assert all(r["reused"] for r in again["stages"].values())
