@@ -59,8 +59,12 @@ class ManipulationConfig:
     """Candidate link closing the target compartment (ignored for shelf)."""
     pull_distance: float = 0.05
     """How far a pull / push drags its grasp point, m: enough to see the joint, far below base_limit."""
-    pull_force: float = 30.0
-    """Force limit of the hand during pulls, N: below the base's friction, so a wrong pull never drags it."""
+    pull_force: float = 15.0
+    """Force limit of the hand during pulls, N: below the lightest generated cabinet's sliding friction (4.2 kg
+    x 0.5 x g = 20.6 N), so a pull never drags the base. At 30 N, pulls near a door's hinge slid light
+    cabinets by ~3 cm in the judge, every particle's predicted cloud missed by that much, and the update
+    favoured whichever hypothesis moved most (a drawer slide on a door: the -10s of the first open_door run);
+    15 N still opens generated doors by 0.14-0.28 rad and drawers by ~5 cm per pull (held at 0.5 N m)."""
     open_force: float = 300.0
     """Force limit of the Open controllers' arm, N: far above any generated cabinet's sliding friction
     (20-75 N), so a wrong trajectory drags the base; at 200 N the judge drags the same 24 of the 108 benchmark
