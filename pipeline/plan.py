@@ -32,6 +32,7 @@ from pipeline.belief import BeliefSchema
 from pipeline.hydra_setup import dataclass_with_tuples, schema_of
 from pipeline.train_detector import NoiseSchema
 from perception.belief.oracle import OracleConfig
+from perception.observation.likelihood import ObservationModelConfig
 from perception.world.camera import CameraConfig
 from planning.domains.manipulation.domain import ManipulationConfig
 from planning.domains.manipulation.episode import run_judged_episode
@@ -42,6 +43,7 @@ log = logging.getLogger(__name__)
 CameraSchema = schema_of(CameraConfig, "CameraSchema", __name__)
 OracleSchema = schema_of(OracleConfig, "OracleSchema", __name__)
 DomainSchema = schema_of(ManipulationConfig, "DomainSchema", __name__)
+ObservationSchema = schema_of(ObservationModelConfig, "ObservationSchema", __name__)
 _SETUP = EpisodeSetupConfig()
 
 
@@ -66,6 +68,7 @@ class PlanSchema:
     oracle: OracleSchema = dataclasses.field(default_factory=OracleSchema)
     domain: DomainSchema = dataclasses.field(default_factory=DomainSchema)
     search: Any = dataclasses.field(default_factory=dict)
+    observation: ObservationSchema = dataclasses.field(default_factory=ObservationSchema)  # eq. 11 on the cloud
     objects_dir: str = MISSING
     out_dir: str = MISSING
     resume: bool = True
@@ -127,7 +130,8 @@ def run_one(c: dict, episode: int, builder, scorer=None, out: Path | None = None
     planner = make_solver(name, ep.domain, **settings)
     draw = out is not None and episode < c["draw_episodes"]
     result = run_judged_episode(ep.domain, planner, ep.judge, agent_rng, keep_frames=draw,
-                                closest_particle=ep.closest_particle)
+                                closest_particle=ep.closest_particle,
+                                observation=dataclass_with_tuples(ObservationModelConfig, c["observation"]))
     if draw:
         from pipeline.episode_plot import draw_episode
 

@@ -9,10 +9,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from perception.observation.changed import changed_percentile_distances
 from perception.observation.hausdorff import hausdorff_batched, percentile_distances
 from perception.observation.scene import PredictedScene
 
-DISTANCES = ("hausdorff", "percentile")
+DISTANCES = ("hausdorff", "percentile", "changed")
 
 
 @dataclass(frozen=True)
@@ -21,16 +22,32 @@ class ObservationModelConfig:
 
     sigma: float = 1e-3
     """Standard deviation of the Gaussian on the distance, metres (the paper's 1e-3)."""
-    distance: str = "percentile"
-    """``percentile`` (default): the larger directed ``percentile``-th percentile; ``hausdorff``: the paper's
-    symmetric max distance (exact, batched). Why the default is robust (measured on 256 px SAPIEN renders of
-    generated objects, visibility-aware prediction, observed cloud restricted to points seen before,
-    see tests/integration/test_observation_prediction_sapien.py): Hausdorff is 0.294 m for the true
-    drawer model and for wrong-joint-type particles alike (0.286 m for all three door particles): a few stray
-    points decide it, so at sigma = 1e-3 it carries no information. The 95th percentile: true drawer 3.7 mm
-    vs wrong type 122 / 167 mm; true door 3.7 mm vs 99 / 171 mm."""
+    distance: str = "changed"
+    """``changed`` (default): the larger directed ``percentile``-th percentile, each direction over the points
+    farther than ``change_radius`` from the before-action cloud only (``perception.observation.changed``; the
+    caller passes that cloud); ``percentile``: the same over every point; ``hausdorff``: the paper's symmetric
+    max distance (exact, batched).
+    Why not Hausdorff (256 px SAPIEN renders of generated objects, visibility-aware prediction, observed
+    cloud restricted to points seen before, tests/integration/test_observation_prediction_sapien.py): it is
+    0.294 m for the true drawer model and for wrong-joint-type particles alike (0.286 m for all three door
+    particles): a few stray points decide it, so at sigma = 1e-3 it carries no information. The 95th
+    percentile there: true drawer 3.7 mm vs wrong type 122 / 167 mm; true door 3.7 mm vs 99 / 171 mm.
+    Why ``changed`` over ``percentile`` (benchmarks/obs_model_accuracy.py: oracle beliefs of 30 particles,
+    one judged PullH per case from rest, 64 cases per image size on 24 held-out drawer/door objects): the
+    true model has the strictly highest likelihood among the particles that differ from it on the pulled
+    link in 59/64 cases at 128 px (``percentile`` 44/64: the link is under 5% of the cloud, so a whole-cloud
+    95th percentile ties at 0 m or is decided by the static body's ~1 cm sampling gaps) and 62/64 at 256 px
+    (60/64); 19 cases won by ``changed`` alone, 2 by ``percentile`` alone. 6 of its 7 losses are confident
+    (24-430 nats): parts of the link that the before cloud never held come into view in front of it; see
+    benchmarks/README.md."""
     percentile: float = 95.0
-    """Percentile (0, 100] used when ``distance == "percentile"``; see ``distance`` for why 95."""
+    """Percentile (0, 100] of ``changed`` and ``percentile``; 95 tolerates newly exposed surfaces and
+    segmentation bleed."""
+    change_radius: float = 0.015
+    """``changed`` only: distance (m) from every before-action point beyond which a point counts as changed;
+    above the sampling gaps between a render and the belief's cloud (1.5x its 1 cm voxel). Chosen on seeds
+    100000-100005 (33 cases per size): 10 / 15 / 20 / 30 mm won 29 / 29 / 29 / 27 at 128 px, 32 of 33 each at
+    256 px; seeds 100006-100011 were scored only afterwards."""
 
     def __post_init__(self) -> None:
         if not self.sigma > 0:
@@ -39,6 +56,8 @@ class ObservationModelConfig:
             raise ValueError(f"ObservationModelConfig.distance={self.distance!r}, expected one of {DISTANCES}")
         if not 0 < self.percentile <= 100:
             raise ValueError(f"ObservationModelConfig.percentile={self.percentile} must be in (0, 100]")
+        if not self.change_radius > 0:
+            raise ValueError(f"ObservationModelConfig.change_radius={self.change_radius} must be > 0 (metres)")
 
 
 def gaussian_log_density(distance: np.ndarray, sigma: float) -> np.ndarray:
@@ -62,12 +81,19 @@ class ObservationModel:
     def __init__(self, config: ObservationModelConfig = ObservationModelConfig()):
         self.config = config
 
-    def distances(self, observed: np.ndarray, scene: PredictedScene) -> np.ndarray:
-        """(P,) distance (metres) between ``observed`` (N, 3) world points and each particle's prediction."""
+    def distances(self, observed: np.ndarray, scene: PredictedScene, before: np.ndarray | None = None) -> np.ndarray:
+        """(P,) distance (metres) between ``observed`` (N, 3) world points and each particle's prediction;
+        ``before`` (M, 3) world: the before-action cloud the predictions were moved from (``changed`` only)."""
         if self.config.distance == "hausdorff":
             return hausdorff_batched(observed, scene)
+        if self.config.distance == "changed":
+            if before is None:
+                raise ValueError("ObservationModel: distance='changed' needs the before-action cloud (before=)")
+            return changed_percentile_distances(observed, scene, before, self.config.change_radius,
+                                                self.config.percentile)
         return percentile_distances(observed, scene, self.config.percentile)
 
-    def log_likelihood(self, observed: np.ndarray, scene: PredictedScene) -> np.ndarray:
-        """(P,) float64 log Z(o | s_p, a)."""
-        return gaussian_log_density(self.distances(observed, scene), self.config.sigma)
+    def log_likelihood(self, observed: np.ndarray, scene: PredictedScene, before: np.ndarray | None = None
+                       ) -> np.ndarray:
+        """(P,) float64 log Z(o | s_p, a); ``before`` as for ``distances``."""
+        return gaussian_log_density(self.distances(observed, scene, before), self.config.sigma)

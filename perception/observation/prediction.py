@@ -5,8 +5,8 @@ observed cloud), its joint type, axis, origin and limits. A controller outcome m
 along / about its hypothesised joint. The prediction moves that link's before-points by the joint
 displacement, keeps every other point where it was, and keeps only the points the camera would still see
 (``visibility``): moved behind a rail or the frame, they are dropped. Surfaces the motion newly exposes (a
-drawer's inside) were never observed and cannot be predicted; the robust distance
-(``ObservationModelConfig.distance = "percentile"``) is what tolerates them.
+drawer's inside) were never observed and cannot be predicted; the robust distances
+(``ObservationModelConfig.distance``: ``changed``, ``percentile``) are what tolerate them.
 All points are world frame, metres; angles radians.
 """
 from __future__ import annotations

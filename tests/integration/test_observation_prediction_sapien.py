@@ -78,6 +78,8 @@ def test_true_model_predicts_the_rendered_after_cloud_and_wrong_joint_type_is_do
         wrong_amount = 0.15
     links = [LinkHypothesis(mask, truth), LinkHypothesis(mask, wrong), LinkHypothesis(mask, wrong)]
     scene = predicted_scene(before, links, [moved, wrong_amount, -wrong_amount], camera)
-    loglik = ObservationModel(ObservationModelConfig()).log_likelihood(observed, scene)
-    assert np.isfinite(loglik).all()
-    assert loglik[0] > loglik[1:].max() + 100.0, loglik
+    for distance in ("percentile", "changed"):  # changed: only the points the before cloud does not explain
+        model = ObservationModel(ObservationModelConfig(distance=distance))
+        loglik = model.log_likelihood(observed, scene, before=before)
+        assert np.isfinite(loglik).all()
+        assert loglik[0] > loglik[1:].max() + 100.0, (distance, loglik)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from perception.observation.changed import changed_percentile_distances
 from perception.observation.hausdorff import (
     directed_distances,
     hausdorff_batched,
@@ -136,9 +137,9 @@ def test_log_likelihood_stays_finite_for_far_off_particles_with_paper_sigma():
     transforms[1, 0, :3, 3] = [5.0, 0, 0]
     transforms[2, 0, :3, 3] = [500.0, 0, 0]
     scene = PredictedScene((segment,), np.zeros((3, 1), np.int64), transforms)
-    for distance in ("hausdorff", "percentile"):
+    for distance in ("hausdorff", "percentile", "changed"):
         model = ObservationModel(ObservationModelConfig(sigma=1e-3, distance=distance))
-        loglik = model.log_likelihood(segment, scene)
+        loglik = model.log_likelihood(segment, scene, before=segment)
         assert np.isfinite(loglik).all() and loglik[0] > loglik[1] > loglik[2]
         weights = normalized_log_weights(loglik)
         assert np.isfinite(weights).all() and np.isclose(np.exp(weights).sum(), 1.0)
@@ -174,5 +175,64 @@ def test_bad_inputs_name_what_is_wrong():
         ObservationModelConfig(sigma=0.0)
     with pytest.raises(ValueError, match="distance"):
         ObservationModelConfig(distance="chamfer")
+    with pytest.raises(ValueError, match="change_radius"):
+        ObservationModelConfig(distance="changed", change_radius=0.0)
+    with pytest.raises(ValueError, match="before"):
+        ObservationModel(ObservationModelConfig(distance="changed")).distances(segment, scene)
+    with pytest.raises(ValueError, match="before cloud"):
+        changed_percentile_distances(segment, scene, np.zeros((0, 3)), 0.01, 95.0)
     with pytest.raises(ValueError, match="particle depletion"):
         normalized_log_weights(np.array([-np.inf, -np.inf]))
+
+
+def _changed_reference(observed: np.ndarray, clouds: list[np.ndarray], before: np.ndarray, radius: float,
+                       percentile: float) -> np.ndarray:
+    """Brute force: every pairwise distance of the materialised clouds, the changed points selected by hand."""
+    def nearest(a, b):
+        return np.sqrt(((a[:, None, :] - b[None, :, :]) ** 2).sum(axis=2)).min(axis=1)
+
+    def pct(values):
+        return np.percentile(values, percentile) if len(values) else 0.0
+
+    obs_changed = nearest(observed, before) > radius
+    return np.array([max(pct(nearest(observed[obs_changed], c)) if obs_changed.any() else 0.0,
+                         pct(nearest(c[nearest(c, before) > radius], observed))) for c in clouds])
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_changed_distance_equals_brute_force_on_random_clouds(seed):
+    rng = np.random.default_rng(300 + seed)
+    scene = _mixed_scene(rng, particles=8)
+    before = rng.normal(0, 0.2, (int(rng.integers(1, 300)), 3))
+    observed = np.concatenate([before[: len(before) // 2] + rng.normal(0, 1e-3, (len(before) // 2, 3)),
+                               rng.normal(0, 0.25, (int(rng.integers(1, 200)), 3))])
+    clouds = [scene.particle_cloud(p) for p in range(scene.num_particles)]
+    for radius, percentile in ((0.01, 95.0), (0.05, 50.0), (0.03, 100.0)):
+        expected = _changed_reference(observed, clouds, before, radius, percentile)
+        got = changed_percentile_distances(observed, scene, before, radius, percentile)
+        assert np.abs(got - expected).max() <= 1e-12
+        model = ObservationModel(ObservationModelConfig(distance="changed", change_radius=radius,
+                                                        percentile=percentile))
+        assert np.array_equal(model.distances(observed, scene, before), got)
+
+
+def test_changed_distance_sees_a_small_moved_link_that_the_whole_cloud_percentile_ignores():
+    """The 128 px failure of ``percentile``: a link 4% of the cloud, a rival that moves it 2 cm sideways."""
+    rng = np.random.default_rng(5)
+    body = rng.uniform(0, 1.0, (2400, 3)) * [1.0, 1.0, 0.0]  # the unchanged body, the table plane z = 0
+    link = rng.uniform(0, 0.2, (100, 3)) * [1.0, 1.0, 0.0] + [0.4, 0.4, 0.3]
+    moved = np.array([0.0, 0.0, 0.05])  # the truth: the link 5 cm up; the rival also 2 cm along x
+    observed = np.concatenate([body, link + moved])
+    transforms = np.tile(np.eye(4), (3, 2, 1, 1))
+    transforms[0, 1, :3, 3], transforms[1, 1, :3, 3] = moved, moved + [0.02, 0.0, 0.0]  # particle 2: unmoved
+    scene = static_and_links_scene(body, (link,), np.zeros((3, 1), np.int64), transforms[:, 1:])
+    before = np.concatenate([body, link])
+    whole = percentile_distances(observed, scene, 95.0)
+    assert np.all(whole == 0.0)  # every particle ties with the truth: the link is below the 5% tail
+    changed = ObservationModel(ObservationModelConfig(distance="changed", change_radius=0.015))
+    d = changed.distances(observed, scene, before)
+    assert d[0] == 0.0 and d[1] > 0.01 and d[2] > 0.04  # the rival 2 cm off, the unmoved link 5 cm
+    loglik = changed.log_likelihood(observed, scene, before)
+    assert np.isfinite(loglik).all() and loglik[0] > loglik[1] > loglik[2]
+    nothing_moved = changed.distances(before, scene, before)  # no observed change: only predictions count
+    assert nothing_moved[2] == 0.0 and nothing_moved[0] > 0.0

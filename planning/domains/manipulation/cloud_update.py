@@ -4,7 +4,8 @@ Each particle state is advanced by the domain's own (deterministic) dynamics; it
 fused before-cloud with every link moved by its hypothesised joint, restricted to what the execution camera
 would see (``visibility``); the observed cloud is restricted to points the camera saw before the episode
 (newly exposed insides cannot be predicted by any particle). log Z = log N(d; 0, sigma^2) with d the
-configured distance (``ObservationModelConfig``: percentile by default, Hausdorff as in the paper).
+configured distance (``ObservationModelConfig``: by default the 95th percentile over what changed from the
+fused before-cloud, ``changed``; or over every point, ``percentile``; or Hausdorff as in the paper).
 """
 from __future__ import annotations
 
@@ -64,7 +65,7 @@ class CloudUpdater:
         scene = PredictedScene(tuple(c for c in clouds if len(c)), np.arange(sum(alive))[:, None],
                                np.tile(np.eye(4), (sum(alive), 1, 1, 1)))
         distances = np.full(len(states), np.inf)
-        distances[np.array(alive)] = self.model.distances(observed, scene)
+        distances[np.array(alive)] = self.model.distances(observed, scene, before=self.domain.model.belief.points)
         return gaussian_log_density(distances, self.model.config.sigma), distances
 
     def amount_candidates(self, before, after, link: int) -> list:

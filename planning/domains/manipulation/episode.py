@@ -40,10 +40,12 @@ def initial_belief(domain: ManipulationPOMDP) -> ParticleBelief:
 
 def run_judged_episode(domain: ManipulationPOMDP, planner, judge: SapienJudge, agent_rng: np.random.Generator,
                        updater: CloudUpdater | None = None, keep_frames: bool = False,
-                       closest_particle: int | None = None) -> JudgedEpisode:
-    """Plan, act in ``judge``, update, until done or the domain's ``max_steps``."""
+                       closest_particle: int | None = None, observation=None) -> JudgedEpisode:
+    """Plan, act in ``judge``, update, until done or the domain's ``max_steps``; ``observation``: the
+    ``ObservationModelConfig`` of the default cloud updater (None: its defaults)."""
     if updater is None:
-        updater = CloudUpdater(domain, domain.model.belief.camera(0), judge.first.depth)
+        extra = {} if observation is None else {"observation": observation}
+        updater = CloudUpdater(domain, domain.model.belief.camera(0), judge.first.depth, **extra)
     belief, out = initial_belief(domain), JudgedEpisode()
     if keep_frames:
         out.frames.append(judge.first)
