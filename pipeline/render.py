@@ -22,7 +22,9 @@ import pipeline  # noqa: F401  (registers ${repo_root:})
 from pipeline.hydra_setup import dataclass_with_tuples, schema_of
 from perception.assets.layout import GeneratorConfig
 from perception.dataset.render_job import RenderJob, render_shard
-from perception.dataset.shards import is_complete, remove_stale, update_manifest
+from perception.dataset.laps import Laps
+from perception.dataset.prefetch import ObjectPrefetch
+from perception.dataset.shards import ShardWriter, is_complete, remove_stale, update_manifest
 from perception.world.camera import CameraConfig
 from perception.world.scene import SceneConfig
 
@@ -91,7 +93,14 @@ def job_from_cfg(cfg) -> RenderJob:
 
 
 def run(cfg) -> dict:
-    """Render the shards of this run that are not complete yet, then rewrite ``manifest.json``."""
+    """Render the shards of this run that are not complete yet, then rewrite ``manifest.json``.
+
+    Object i + 1 is generated and loaded on a thread while object i renders, and shard s is written on
+    another while shard s + 1 renders (atomically, as before; the manifest is rewritten once all are).
+    The result's ``phases_s`` holds the main thread's seconds per phase (generate: waiting for the
+    object; build: world and camera; poses; submit; render: waiting for the picture; frame: RGB, depth,
+    mask; annotate; progress; coco; write: waiting for the writer) and ``write_background``, the writer
+    thread's seconds (overlapping the rendering)."""
     job = job_from_cfg(cfg)
     out_dir = Path(cfg.out_dir)
     shards = list(range(job.num_shards)) if cfg.shard is None else [int(cfg.shard)]
@@ -105,18 +114,24 @@ def run(cfg) -> dict:
     todo = [s for s in shards if not is_complete(out_dir, s)]
     skipped = [s for s in shards if s not in todo]
     frames = sum(len(job.shard_objects(s)) for s in todo) * job.configs * job.views
+    laps = Laps()
     start = time.perf_counter()
-    with tqdm(total=frames, desc=f"render {out_dir.name}", unit="frame") as bar:
+    order = [i for s in todo for i in job.shard_objects(s)]
+    with (tqdm(total=frames, desc=f"render {out_dir.name}", unit="frame") as bar, ShardWriter() as writer,
+          ObjectPrefetch(job, order, out_dir / "objects") as objects):
         for s in todo:
             remove_stale(out_dir, s)
-            render_shard(job, s, out_dir, on_frame=bar.update)
+            render_shard(job, s, out_dir, on_frame=bar.update, writer=writer, laps=laps, objects=objects)
+        laps.restart()
+    laps.lap("write")  # waiting for the last shard
     seconds = time.perf_counter() - start
+    phases = laps.seconds | {"write_background": writer.seconds}
     manifest = update_manifest(out_dir, job.as_dict(), job.num_shards)
     fps = frames / seconds if frames else 0.0
     print(f"rendered {frames} frames in {seconds:.2f} s: {fps:.1f} frames/s "
           f"(shards rendered {todo}, skipped {skipped}); manifest {out_dir / 'manifest.json'}")
     return {"out_dir": str(out_dir), "rendered": todo, "skipped": skipped, "frames": frames, "seconds": seconds,
-            "fps": fps, "manifest": manifest}
+            "fps": fps, "manifest": manifest, "phases_s": phases}
 
 
 CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")  # absolute: main() also runs as pipeline.render

@@ -32,12 +32,12 @@ def link_index_lut(desc: ObjectDescription, seg_ids: dict[int, str]) -> np.ndarr
     return lut
 
 
-def link_mask(entity_ids: np.ndarray, lut: np.ndarray) -> np.ndarray:
-    """(H, W) int16 link index per pixel (-1: background, floor, table)."""
+def link_mask(entity_ids: np.ndarray, lut: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+    """(H, W) int16 link index per pixel (-1: background, floor, table), written to ``out`` if given."""
     # One clipped gather through the lut with a trailing -1: ids past the lut land on it (background),
     # negative ids on entry 0, exactly as clip-then-mask would do, in one pass instead of four.
     padded = np.append(lut, np.int16(-1)).astype(np.int16, copy=False)
-    return np.take(padded, entity_ids, mode="clip")
+    return np.take(padded, entity_ids, mode="clip", out=out)
 
 
 def movable_link_annotations(desc: ObjectDescription, frame: Frame, mask: np.ndarray, qpos: np.ndarray,
@@ -57,7 +57,8 @@ def movable_link_annotations(desc: ObjectDescription, frame: Frame, mask: np.nda
         li = index[joint.child]
         if counts[li] < min_pixels:
             continue
-        rows, cols = np.nonzero(mask == li)
+        hit = mask == li
+        rows, cols = np.flatnonzero(hit.any(axis=1)), np.flatnonzero(hit.any(axis=0))  # sorted
         origin, axis = axes[joint.name]
         link = desc.links[li]
         out.append({
@@ -75,7 +76,6 @@ def movable_link_annotations(desc: ObjectDescription, frame: Frame, mask: np.nda
             "upper": joint.upper,
             "value": float(value),
             "pixels": int(counts[li]),
-            "bbox_xywh": [int(cols.min()), int(rows.min()), int(cols.max() - cols.min() + 1),
-                          int(rows.max() - rows.min() + 1)],
+            "bbox_xywh": [int(cols[0]), int(rows[0]), int(cols[-1] - cols[0] + 1), int(rows[-1] - rows[0] + 1)],
         })
     return out

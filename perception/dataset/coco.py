@@ -19,7 +19,7 @@ def coco_document(frames: list[dict], masks: np.ndarray, image_names: list[str])
         images.append({"id": frame["image_id"], "file_name": name, "width": int(width), "height": int(height),
                        "intrinsics": frame["intrinsics"], "extrinsics": frame["extrinsics"]})
         for k, ann in enumerate(frame["links"]):
-            binary = np.asfortranarray((mask == ann["link_index"]).astype(np.uint8))
+            binary = np.asfortranarray((mask == ann["link_index"]).view(np.uint8))  # bool is 0/1 bytes
             rle = mask_utils.encode(binary)
             rle["counts"] = rle["counts"].decode("ascii")
             annotations.append({
@@ -27,7 +27,7 @@ def coco_document(frames: list[dict], masks: np.ndarray, image_names: list[str])
                 "image_id": frame["image_id"],
                 "category_id": CATEGORIES.index(ann["category"]) + 1,
                 "segmentation": rle,
-                "area": float(mask_utils.area(rle | {"counts": rle["counts"].encode("ascii")})),
+                "area": float(ann["pixels"]),  # = mask_utils.area(rle): the pixels of the link
                 "bbox": ann["bbox_xywh"],
                 "iscrowd": 0,
                 "motion": {  # OPD's fields, camera frame

@@ -10,7 +10,9 @@ import hashlib
 import json
 import os
 import shutil
+import time
 import zipfile
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -48,6 +50,52 @@ def write_shard(out_dir: Path, index: int, arrays: dict[str, np.ndarray], docume
         return final
     os.replace(tmp, final)
     return final
+
+
+class ShardWriter:
+    """``write_shard`` on one background thread, so a shard's files are written while the next one renders.
+
+    ``submit`` first waits for the shard before (so at most one shard's arrays wait in memory beside the one
+    rendering) and re-raises its error; ``close`` (or leaving the ``with``) waits for the last one. A killed
+    job leaves the shard being written as a temporary, which ``remove_stale`` deletes on the rerun."""
+
+    def __init__(self) -> None:
+        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="shard-writer")
+        self._pending: Future | None = None
+        self.seconds = 0.0
+        """Seconds the thread spent writing, summed."""
+
+    def submit(self, out_dir: Path, index: int, arrays: dict[str, np.ndarray], documents: dict[str, dict]) -> Path:
+        """Queue the shard (the caller must not change ``arrays`` or ``documents`` any more); returns the
+        folder it will have."""
+        self.wait()
+        self._pending = self._pool.submit(self._write, out_dir, index, arrays, documents)
+        return shard_dir(out_dir, index)
+
+    def _write(self, *args) -> Path:
+        start = time.perf_counter()
+        try:
+            return write_shard(*args)
+        finally:
+            self.seconds += time.perf_counter() - start
+
+    def wait(self) -> None:
+        """Wait until the queued shard is written; re-raises its error."""
+        pending, self._pending = self._pending, None
+        if pending is not None:
+            pending.result()
+
+    def close(self) -> None:
+        try:
+            self.wait()
+        finally:
+            self._pool.shutdown()
+
+    def __enter__(self) -> ShardWriter:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 def write_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:

@@ -163,18 +163,27 @@ def _set_joint(link_builder, joint: Joint, friction: float) -> None:
                                       sapien.Pose(axis2joint), friction, 0.0)
 
 
+def read_meshes(desc: ObjectDescription) -> dict:
+    """``read_simple_obj`` of every OBJ file of ``desc`` (filename -> mesh, or None where SAPIEN's loader
+    reads it): what ``build_articulation`` would read, e.g. to read it on another thread beforehand."""
+    files = {str(shape.geometry.mesh) for link in desc.links for shape in (*link.visuals, *link.collisions)
+             if shape.geometry.kind == "mesh"}
+    return {f: read_simple_obj(f) for f in sorted(files) if f.lower().endswith(".obj")}
+
+
 def build_articulation(scene, desc: ObjectDescription, density: float, material, joint_friction: float = 0.05,
                        name: str | None = None, fix_root: bool = False, visuals: bool = True,
-                       initial_pose: sapien.Pose | None = None):
+                       initial_pose: sapien.Pose | None = None, meshes: dict | None = None):
     """Build ``desc`` into ``scene`` (a ``sapien.Scene`` or a ManiSkill scene) and return the articulation.
 
     density: kg/m^3 of the convex collision volumes (the real files have no inertials).
     material: the physx material (friction) of every collision shape.
+    meshes: ``read_meshes(desc)`` where the caller already has it (the files are read here otherwise).
     """
     builder = scene.create_articulation_builder()
     if initial_pose is not None:
         builder.initial_pose = initial_pose
-    link_builders, meshes = {}, {}
+    link_builders, meshes = {}, dict(meshes or {})
     for link in desc.links:  # topological order: parents first
         joint = desc.parent_joint(link.name)
         lb = builder.create_link_builder(link_builders[joint.parent] if joint else None)

@@ -79,7 +79,8 @@ class CabinetWorld:
     Joint vectors are (J,) float64 in ``joint_names`` order, which is ``desc.movable_joints`` order.
     """
 
-    def __init__(self, desc: ObjectDescription, config: SceneConfig = SceneConfig()):
+    def __init__(self, desc: ObjectDescription, config: SceneConfig = SceneConfig(), meshes: dict | None = None):
+        """meshes: ``articulation.read_meshes(desc)`` where the caller already has it."""
         self.desc, self.config = desc, config
         systems = [sapien.physx.PhysxCpuSystem()] + ([_render_system()] if config.render else [])
         self.scene = sapien.Scene(systems)
@@ -90,7 +91,7 @@ class CabinetWorld:
             self.scene.set_ambient_light([0.4, 0.4, 0.4])
             self.scene.add_directional_light([0.5, 0.3, -1.0], [0.8, 0.8, 0.8], shadow=False)
         self.articulation = build_articulation(self.scene, desc, config.density, material, config.joint_friction,
-                                               visuals=config.render)
+                                               visuals=config.render, meshes=meshes)
         by_name = {j.name: j for j in self.articulation.get_active_joints()}
         self.joint_names = [j.name for j in desc.movable_joints]
         self._joints = [by_name[n] for n in self.joint_names]
