@@ -98,9 +98,6 @@ def object_plans(world: CabinetWorld, config: CameraConfig, job: RenderJob,
             yield FramePlan(q, base, axes, qpos, pose)
 
 
-OVERLAP = True
-
-
 def render_object(world: CabinetWorld, camera: HeadCamera, job: RenderJob, rng: np.random.Generator,
                   first_image_id: int, on_frame: Callable[[], None] = lambda: None,
                   out: dict[str, np.ndarray] | None = None, laps: Laps | None = None) -> tuple[dict, list[dict]]:
@@ -129,7 +126,7 @@ def render_object(world: CabinetWorld, camera: HeadCamera, job: RenderJob, rng: 
         laps.lap("render")
         following = next(plans, None)
         laps.lap("poses")
-        if OVERLAP and following is not None:  # frame k + 1 renders while frame k is converted below
+        if following is not None:  # frame k + 1 renders while frame k is converted below
             camera.set_pose(following.pose)
             camera.submit()
             laps.lap("submit")
@@ -149,10 +146,6 @@ def render_object(world: CabinetWorld, camera: HeadCamera, job: RenderJob, rng: 
             "links": movable_link_annotations(desc, frame, mask, plan.q, plan.base, axes=plan.axes),
         })
         laps.lap("annotate")
-        if not OVERLAP and following is not None:
-            camera.set_pose(following.pose)
-            camera.submit()
-            laps.lap("submit")
         plan = following
         on_frame()
         laps.lap("progress")
