@@ -42,7 +42,7 @@ from perception.assets.layout import GeneratorConfig
 from perception.belief.oracle import OracleConfig, oracle_belief
 from perception.observation.likelihood import ObservationModel, ObservationModelConfig, gaussian_log_density
 from perception.observation.scene import PredictedScene
-from perception.observation.visibility import moved_visible_mask, seen_before_mask
+from perception.observation.visibility import seen_before_mask
 from perception.world.camera import CameraConfig, HeadCamera
 from perception.world.scene import CabinetWorld
 from perception.world.views import sample_view
@@ -64,18 +64,8 @@ DISTANCES = {
 
 
 def predicted_cloud(updater: CloudUpdater, state) -> tuple[np.ndarray, np.ndarray]:
-    """``CloudUpdater.predicted_cloud`` plus which of its points moved: ((n, 3) world, (n,) bool)."""
-    model = updater.domain.model
-    belief, i, q = model.belief, state[0], state[1]
-    points, moved = belief.points.copy(), np.zeros(len(belief.points), bool)
-    for k in range(model.num_links):
-        dq = q[k] - model.current[i, k]
-        if abs(dq) > 1e-9:
-            seg = belief.segments[k]
-            points[seg] = move(model.joints[i][k], dq, points[seg])
-            moved |= seg
-    keep = moved_visible_mask(points, moved, updater.camera, updater.visibility, updater.before_depth)
-    return points[keep], moved[keep]
+    """``CloudUpdater.predicted_points``: ((n, 3) world, (n,) bool moved)."""
+    return updater.predicted_points(state)
 
 
 def grasp_motion(domain: ManipulationPOMDP, controller: str, link: int, u: float, v: float) -> float:

@@ -42,8 +42,9 @@ class CloudUpdater:
         self.model, self.visibility = ObservationModel(observation), visibility
         self.amount_fractions = amount_fractions
 
-    def predicted_cloud(self, state) -> np.ndarray:
-        """(n, 3) world points particle ``state`` predicts the execution camera sees."""
+    def predicted_points(self, state) -> tuple[np.ndarray, np.ndarray]:
+        """((n, 3) world points particle ``state`` predicts the execution camera sees, (n,) bool which of
+        them its joints moved)."""
         model = self.domain.model
         belief, i, q = model.belief, state[0], state[1]
         points, moved = belief.points.copy(), np.zeros(len(belief.points), bool)
@@ -53,7 +54,12 @@ class CloudUpdater:
                 seg = belief.segments[k]
                 points[seg] = move(model.joints[i][k], dq, points[seg])
                 moved |= seg
-        return points[moved_visible_mask(points, moved, self.camera, self.visibility, self.before_depth)]
+        keep = moved_visible_mask(points, moved, self.camera, self.visibility, self.before_depth)
+        return points[keep], moved[keep]
+
+    def predicted_cloud(self, state) -> np.ndarray:
+        """(n, 3) world points particle ``state`` predicts the execution camera sees."""
+        return self.predicted_points(state)[0]
 
     def cloud_log_likelihood(self, cloud: np.ndarray, states: list) -> tuple[np.ndarray, np.ndarray]:
         """(P,) log-likelihoods and (P,) distances (m) of ``cloud`` (N, 3) world for each next state."""
