@@ -26,10 +26,10 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
+from planning.domains.manipulation.experiment import TASK_FAMILY
 
 log = logging.getLogger(__name__)
 MARKER = "stage_complete.json"
-TASK_FAMILY = {"shelf": "mixed", "open_drawer": "drawers", "open_door": "doors"}
 
 
 @dataclasses.dataclass

@@ -6,6 +6,7 @@ import torch
 
 from perception.affordance.evaluate import heatmaps
 from perception.belief.particles import KinematicBelief
+from perception.observation.visibility import PinholeCamera
 from perception.world.camera import Frame
 
 
@@ -19,12 +20,8 @@ def point_scores(model, frame: Frame, belief: KinematicBelief) -> np.ndarray:
     """(N,) the larger of the PullH / PullV actionability at each belief point's pixel in ``frame`` (0 for
     points outside the image)."""
     heat = heatmaps(model, frame_tensor(frame))[0].max(axis=0)
-    cam = belief.points @ frame.extrinsics[:3, :3].T + frame.extrinsics[:3, 3]
-    z = np.where(cam[:, 2] > 1e-9, cam[:, 2], np.inf)
-    k = frame.intrinsics
-    cols = np.floor(cam[:, 0] * k[0, 0] / z + k[0, 2]).astype(int)
-    rows = np.floor(cam[:, 1] * k[1, 1] / z + k[1, 2]).astype(int)
-    inside = (rows >= 0) & (rows < heat.shape[0]) & (cols >= 0) & (cols < heat.shape[1])
+    rows, cols, z = PinholeCamera.from_frame(frame).project(belief.points)
+    inside = (z > 1e-6) & (rows >= 0) & (rows < heat.shape[0]) & (cols >= 0) & (cols < heat.shape[1])
     out = np.zeros(len(belief.points))
     out[inside] = heat[rows[inside], cols[inside]]
     return out

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import sapien
 
+from perception.observation.visibility import PinholeCamera
 from perception.world.camera import CameraConfig, Frame, HeadCamera
 from perception.world.gripper import drag_link
 from perception.world.scene import CabinetWorld, SceneConfig
@@ -47,7 +48,7 @@ def candidate_link_names(world: CabinetWorld, frame: Frame, belief) -> list[str]
     (segmentation); the root link when none does."""
     ids = frame.entity_ids
     names = world.segmentation_ids()
-    rows, cols, z = _project(frame, belief.points)
+    rows, cols, z = PinholeCamera.from_frame(frame).project(belief.points)
     inside = (z > 0) & (rows >= 0) & (rows < ids.shape[0]) & (cols >= 0) & (cols < ids.shape[1])
     root = world.articulation.get_root().name
     out = []
@@ -137,12 +138,3 @@ class SapienJudge:
         # the new joint values as their targets instead of pulling the parts back to the old ones.
         self.world.set_joint_positions(self.world.get_joint_positions())
         self.world.step(int(0.25 / self.world.config.timestep))
-
-
-def _project(frame: Frame, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    cam = points @ frame.extrinsics[:3, :3].T + frame.extrinsics[:3, 3]
-    z = cam[:, 2]
-    safe = np.where(z > 1e-9, z, np.inf)
-    k = frame.intrinsics
-    return (np.floor(cam[:, 1] * k[1, 1] / safe + k[1, 2]).astype(int),
-            np.floor(cam[:, 0] * k[0, 0] / safe + k[0, 2]).astype(int), z)
