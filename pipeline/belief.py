@@ -28,7 +28,7 @@ from omegaconf import MISSING, OmegaConf
 import pipeline  # noqa: F401  (registers ${repo_root:})
 from pipeline.hydra_setup import dataclass_with_tuples, schema_of, write_config
 from pipeline.render import CameraSchema, ObjectSchema, SceneSchema
-from pipeline.train_detector import NoiseSchema
+from pipeline.train_detector import NoiseSchema, RefineSchema, refine_config
 from perception.belief.config import BeliefConfig, BeliefError
 from perception.detector.config import NoiseConfig
 from perception.world.camera import CameraConfig
@@ -47,6 +47,7 @@ class BeliefStageSchema:
     scene: SceneSchema = dataclasses.field(default_factory=SceneSchema)
     belief: BeliefSchema = dataclasses.field(default_factory=BeliefSchema)
     noise: NoiseSchema = dataclasses.field(default_factory=NoiseSchema)
+    refine: RefineSchema = dataclasses.field(default_factory=RefineSchema)  # depth refinement of axes/origins
     checkpoint: str = MISSING  # a detector step_XXXXXXX.pt, or a training run dir (its latest checkpoint)
     views: int = 3  # V head-camera views
     seed: int = 0
@@ -143,14 +144,14 @@ class BeliefRunner:
         from perception.belief.build import detect_links
         from perception.detector.predict import Predictor
 
-        predictor = Predictor(self.model, frames[0].intrinsics, self.noise, self.cfg.device)
+        predictor = Predictor(self.model, frames[0].intrinsics, self.noise, self.cfg.device, refine_config(self.cfg.refine))
         return detect_links(frames, predictor, self.config, rng)
 
     def meta(self, object_seed: int, folder: str) -> dict:
         from perception.dataset.shards import config_hash
 
         c = OmegaConf.to_container(self.cfg, resolve=True)
-        keyed = {k: c[k] for k in ("object", "camera", "scene", "belief", "noise", "views", "seed")}
+        keyed = {k: c[k] for k in ("object", "camera", "scene", "belief", "noise", "refine", "views", "seed")}
         return {"object": {"name": c["object"]["name"], "source": c["object"]["source"], "seed": int(object_seed),
                            "folder": folder},
                 "seed": int(c["seed"]), "config_hash": config_hash(keyed | {"checkpoint": str(self.checkpoint)}),
@@ -162,7 +163,8 @@ def detector_belief_builder(c: dict):
 
     c: the plan stage's resolved config (a plain dict). Reads ``detector_checkpoint`` (a file or a training
     run dir; required), ``num_particles``, and optionally ``belief_views`` (default this stage's ``views``),
-    ``belief_config`` (``BeliefConfig`` overrides), ``noise`` (``NoiseConfig`` overrides) and ``device``.
+    ``belief_config`` (``BeliefConfig`` overrides), ``noise`` (``NoiseConfig`` overrides), ``refine``
+    (``RefineConfig`` overrides) and ``device``.
     View 0 is the camera's current pose, where the camera is left; the others are drawn from ``rng``, whose
     three spawned streams give the views, the detector noise and the particles.
     """
@@ -182,11 +184,13 @@ def detector_belief_builder(c: dict):
     config = dataclass_with_tuples(BeliefConfig, dataclasses.asdict(BeliefConfig()) | overrides)
     noise = NoiseConfig(**(dataclasses.asdict(NoiseConfig()) | dict(c.get("noise") or {})))
     views = int(c.get("belief_views") or BeliefStageSchema.views)
+    refine = refine_config(c.get("refine"))
 
     def build(world, camera, rng: np.random.Generator):
         view_rng, noise_rng, particle_rng = rng.spawn(3)
         frames = capture_views(world, camera, views, view_rng, keep_current=True)
-        obs = detect_links(frames, Predictor(model, frames[0].intrinsics, noise, device), config, noise_rng)
+        obs = detect_links(frames, Predictor(model, frames[0].intrinsics, noise, device, refine), config,
+                           noise_rng)
         meta = {"source": "detector", "object": {"name": world.desc.name, "folder": str(world.desc.folder)},
                 "checkpoint": str(checkpoint)}
         return belief_from_observation(obs, config, particle_rng, meta)

@@ -6,7 +6,8 @@
 ``dataset`` should hold objects whose seeds were not used in training (render it with another
 ``object.seed``). The real PartNet-Mobility assets in ``real_assets`` (under ``paths.assets_dir``) are
 rendered by the world at the model's image size (cached and resumable under ``real_dir``), evaluated one by
-one and pooled.
+one and pooled. Axes and origins are refined on each frame's depth (``refine.*``, ``RefineConfig``;
+``refine.enabled=false`` turns it off); ``*_head_only`` entries score the motion head's own outputs.
 """
 import dataclasses
 import json
@@ -21,13 +22,14 @@ from omegaconf import MISSING, OmegaConf
 
 import pipeline  # noqa: F401
 from pipeline.hydra_setup import write_config
-from pipeline.train_detector import ModelSchema, model_config
+from pipeline.train_detector import ModelSchema, RefineSchema, model_config, refine_config
 
 
 @dataclasses.dataclass
 class EvalDetectorSchema:
     paths: Any = MISSING
     model: Optional[ModelSchema] = None
+    refine: RefineSchema = dataclasses.field(default_factory=RefineSchema)
     checkpoint: str = MISSING
     dataset: str = MISSING
     out_dir: str = MISSING
@@ -70,7 +72,7 @@ def run(cfg) -> dict:
     """Evaluate on ``dataset`` and on each real asset; write ``out_dir/metrics.json``."""
     from perception.detector.checkpoint import load_checkpoint, load_detector
     from perception.detector.dataset import ShardDataset
-    from perception.detector.evaluate import collect
+    from perception.detector.evaluate import collect, head_only
     from perception.detector.metrics import opd_metrics
 
     torch.set_num_threads(int(cfg.num_threads))
@@ -84,23 +86,28 @@ def run(cfg) -> dict:
     def dataset(path) -> ShardDataset:
         return ShardDataset(path, mc.image_size, mc.in_channels, mc.depth_scale, cfg.min_pixels)
 
-    results = {"checkpoint": str(cfg.checkpoint), "step": step, "model": mc.as_dict(), "dataset": str(cfg.dataset)}
-    results["heldout"] = opd_metrics(*collect(model, dataset(cfg.dataset), cfg.device, progress=cfg.progress))
+    refine = refine_config(cfg.refine)
+    results = {"checkpoint": str(cfg.checkpoint), "step": step, "model": mc.as_dict(), "dataset": str(cfg.dataset),
+               "refine": dataclasses.asdict(refine)}
+    gts, preds = collect(model, dataset(cfg.dataset), cfg.device, progress=cfg.progress, refine=refine)
+    results["heldout"] = opd_metrics(gts, preds)
+    results["heldout_head_only"] = opd_metrics(gts, head_only(preds))
     pooled_gt, pooled_pred, real = [], [], {}
     for asset in cfg.real_assets:
         folder = render_real(Path(cfg.paths.assets_dir) / str(asset), Path(cfg.real_dir) / f"{asset}_{mc.image_size}px",
                              mc.image_size, cfg.real_configs, cfg.real_views, cfg.real_seed)
-        gts, preds = collect(model, dataset(folder), cfg.device, progress=cfg.progress)
+        gts, preds = collect(model, dataset(folder), cfg.device, progress=cfg.progress, refine=refine)
         real[str(asset)] = opd_metrics(gts, preds)
         pooled_gt += gts
         pooled_pred += preds
     if real:
-        results["real"] = {"pooled": opd_metrics(pooled_gt, pooled_pred), **real}
+        results["real"] = {"pooled": opd_metrics(pooled_gt, pooled_pred),
+                           "pooled_head_only": opd_metrics(pooled_gt, head_only(pooled_pred)), **real}
     tmp = out_dir / f".metrics.json.tmp-{os.getpid()}"
     tmp.write_text(json.dumps(results, indent=1))
     os.replace(tmp, out_dir / "metrics.json")
     line = lambda m: " ".join(f"{k}={m[k]:.3f}" for k in ("PDet", "M", "MA", "MAO"))  # noqa: E731
-    print(f"held-out {cfg.dataset}: {line(results['heldout'])}")
+    print(f"held-out {cfg.dataset}: {line(results['heldout'])} (motion head alone: {line(results['heldout_head_only'])})")
     if real:
         print(f"real assets (pooled): {line(results['real']['pooled'])}")
     print(f"wrote {out_dir / 'metrics.json'}")

@@ -30,7 +30,7 @@ from pipeline.config_schema import register_configs
 from pipeline.evaluate import _load_finished, _write_atomic, config_fingerprint
 from pipeline.belief import BeliefSchema
 from pipeline.hydra_setup import dataclass_with_tuples, schema_of
-from pipeline.train_detector import NoiseSchema
+from pipeline.train_detector import NoiseSchema, RefineSchema
 from perception.belief.oracle import OracleConfig
 from perception.observation.likelihood import ObservationModelConfig
 from perception.world.camera import CameraConfig
@@ -62,6 +62,7 @@ class PlanSchema:
     draw_episodes: int = 1  # episode_<e>.png (renders before/after each action, belief) for the first episodes
     belief_views: int = 3  # belief=detector: head-camera views (view 0 is the execution camera)
     noise: NoiseSchema = dataclasses.field(default_factory=NoiseSchema)  # belief=detector: the detector noise
+    refine: RefineSchema = dataclasses.field(default_factory=RefineSchema)  # belief=detector: axis refinement
     belief_config: BeliefSchema = dataclasses.field(default_factory=BeliefSchema)  # belief=detector: BeliefConfig
     num_particles: int = OracleConfig.num_particles
     camera: CameraSchema = dataclasses.field(default_factory=CameraSchema)

@@ -20,6 +20,7 @@ from omegaconf import MISSING, OmegaConf
 import pipeline  # noqa: F401  (registers ${repo_root:})
 from pipeline.hydra_setup import schema_of, write_config
 from perception.detector.config import DetectorConfig, NoiseConfig, TrainConfig
+from perception.detector.refine import RefineConfig
 
 log = logging.getLogger(__name__)
 
@@ -27,6 +28,13 @@ log = logging.getLogger(__name__)
 ModelSchema = schema_of(DetectorConfig, "ModelSchema", __name__, (("name", str, dataclasses.field(default=MISSING)),))
 TrainSchema = schema_of(TrainConfig, "TrainSchema", __name__)
 NoiseSchema = schema_of(NoiseConfig, "NoiseSchema", __name__)
+RefineSchema = schema_of(RefineConfig, "RefineSchema", __name__)
+
+
+def refine_config(node) -> RefineConfig:
+    """The library ``RefineConfig`` of a composed ``refine`` node (a dict or DictConfig; None: defaults)."""
+    values = {} if node is None else (node if isinstance(node, dict) else OmegaConf.to_container(node, resolve=True))
+    return RefineConfig(**(dataclasses.asdict(RefineConfig()) | dict(values)))
 
 
 @dataclasses.dataclass

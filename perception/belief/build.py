@@ -75,7 +75,8 @@ def detect_links(frames: list[Frame], predictor: Predictor, config: BeliefConfig
                        np.stack([f.extrinsics for f in frames]), config, np.stack([f.entity_ids for f in frames]))
     seconds["cloud"] = time.perf_counter() - start
     start = time.perf_counter()
-    samples = predictor.predict(detector_images(frames, predictor), config.n_samples, rng)
+    samples = predictor.predict(detector_images(frames, predictor), config.n_samples, rng,
+                                np.stack([f.depth for f in frames]))
     seconds["detector"] = time.perf_counter() - start
     start = time.perf_counter()
     per_view = [sum(len(s["scores"]) for s in view) for view in samples]

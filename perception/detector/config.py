@@ -22,10 +22,12 @@ class DetectorConfig:
     """Backbone normalisation: group (GroupNorm, 32 groups; stable at batch 2-8 from scratch) or batch."""
     image_size: int = 128
     """Square input size, pixels; images of another size are refused (no silent resize)."""
-    in_channels: int = 3
-    """3: RGB; 4: RGB + depth (metres, scaled by ``depth_scale``)."""
+    in_channels: int = 4
+    """4: RGB + depth (metres, scaled by ``depth_scale``; the robot's head camera has depth); 3: RGB."""
     depth_scale: float = 0.5
     """Depth is multiplied by this before normalisation (metres -> about unit range)."""
+    max_depth: float = 4.0
+    """Depth beyond this (the floor out to the far plane, metres) is clamped to it inside the model."""
     num_classes: int = 3
     """Part categories (drawer, door, lid), background excluded."""
     fpn_channels: int = 128
@@ -38,7 +40,7 @@ class DetectorConfig:
     """Smallest anchor side at P2, pixels; P3..P6 double it."""
     rpn_batch_size: int = 128
     """Anchors sampled per image for the RPN loss."""
-    box_batch_size: int = 128
+    box_batch_size: int = 64
     """Proposals sampled per image for the box/mask losses."""
     detections_per_image: int = 20
     """Maximum detections kept per image."""
@@ -48,6 +50,9 @@ class DetectorConfig:
     """Width of the motion head's two fully connected layers."""
     motion_jitter: int = 2
     """Jittered copies of each ground-truth box the motion head also trains on (robust to detection boxes)."""
+    axis_loss: str = "line"
+    """line: 1 - cos^2, sign-free (a hinge's sign depends on its side, which an image barely shows; the belief
+    stage orients axes to open toward the viewer); signed: 1 - cos."""
 
     def as_dict(self) -> dict:
         return dataclasses.asdict(self)

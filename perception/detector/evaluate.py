@@ -9,6 +9,7 @@ from perception.detector.dataset import ShardDataset
 from perception.detector.metrics import opd_metrics
 from perception.detector.model import PartDetector
 from perception.detector.predict import detect
+from perception.detector.refine import RefineConfig
 
 
 def ground_truth(data: ShardDataset, i: int) -> dict:
@@ -19,19 +20,26 @@ def ground_truth(data: ShardDataset, i: int) -> dict:
 
 
 def evaluate_detector(model: PartDetector, data: ShardDataset, device: str = "cpu", batch_size: int = 8,
-                      progress: bool = True) -> dict:
+                      progress: bool = True, refine: RefineConfig = RefineConfig()) -> dict:
     """OPD metrics of ``model`` over every frame of ``data``."""
-    return opd_metrics(*collect(model, data, device, batch_size, progress))
+    return opd_metrics(*collect(model, data, device, batch_size, progress, refine))
+
+
+def head_only(preds: list[dict]) -> list[dict]:
+    """``preds`` with the motion head's own axes and origins (undoing the depth refinement)."""
+    return [p | {"axis": p.get("axis_head", p["axis"]), "origin": p.get("origin_head", p["origin"])} for p in preds]
 
 
 def collect(model: PartDetector, data: ShardDataset, device: str = "cpu", batch_size: int = 8,
-            progress: bool = True) -> tuple[list[dict], list[dict]]:
-    """Ground truth and plain detections of every frame of ``data`` (inputs of ``opd_metrics``)."""
+            progress: bool = True, refine: RefineConfig = RefineConfig()) -> tuple[list[dict], list[dict]]:
+    """Ground truth and detections of every frame of ``data`` (inputs of ``opd_metrics``), axes and origins
+    refined on the frames' depth (``refine``; ``head_only`` recovers the head's)."""
     gts, preds = [], []
     for s in tqdm(range(0, len(data), batch_size), desc="eval detector", disable=not progress):
         idx = range(s, min(s + batch_size, len(data)))
         images = np.stack([data.image(i).numpy() for i in idx])
         k = np.stack([np.asarray(data.frames[i]["intrinsics"]) for i in idx])
-        preds += detect(model, torch.from_numpy(images), k, device, batch_size)
+        depth = np.stack([data.depth[i] for i in idx])
+        preds += detect(model, torch.from_numpy(images), k, device, batch_size, depth, refine)
         gts += [ground_truth(data, i) for i in idx]
     return gts, preds

@@ -121,6 +121,8 @@ class PartDetector(nn.Module):
         self.config = config
         if config.in_channels not in (3, 4):
             raise ValueError(f"model.in_channels={config.in_channels}: expected 3 (RGB) or 4 (RGB-D)")
+        if config.axis_loss not in ("line", "signed"):
+            raise ValueError(f"model.axis_loss={config.axis_loss!r}: expected 'line' or 'signed'")
         backbone = fpn_backbone(config)
         c_fpn = config.fpn_channels
         sizes = tuple((config.anchor_scale * 2 ** i,) for i in range(5))
@@ -150,6 +152,9 @@ class PartDetector(nn.Module):
 
     def forward(self, images: torch.Tensor, targets: list[dict] | None = None):
         self.check_images(images)
+        if self.config.in_channels == 4:
+            far = self.config.max_depth * self.config.depth_scale
+            images = torch.cat([images[:, :3], images[:, 3:].clamp(0.0, far)], dim=1)
         rcnn = self.rcnn
         sizes = [tuple(img.shape[-2:]) for img in images]
         image_list, targets_t = rcnn.transform(list(images), targets)
@@ -187,7 +192,9 @@ class PartDetector(nn.Module):
             return {"loss_motion_type": zero, "loss_axis": zero, "loss_origin": zero}
         loss_type = F.cross_entropy(out["type_logits"], types)
         movable = types != MOTION_TYPES.index("fixed")
-        loss_axis = (1 - (out["axis"][movable] * axes[movable]).sum(-1)).mean() if movable.any() else zero
+        cos = (out["axis"][movable] * axes[movable]).sum(-1)
+        cos = cos ** 2 if self.config.axis_loss == "line" else cos
+        loss_axis = (1 - cos).mean() if movable.any() else zero
         revolute = types == MOTION_TYPES.index("revolute")
         if revolute.any():
             # Encoded in the (jittered) box the head saw, so every copy points at the same 3-D point.

@@ -11,6 +11,7 @@ import torch
 
 from perception.detector.config import NoiseConfig
 from perception.detector.model import PartDetector, decode_origin
+from perception.detector.refine import RefineConfig, refine_detections
 
 
 def detections_to_numpy(det: dict, intrinsics: np.ndarray, mask_threshold: float = 0.5) -> dict:
@@ -28,14 +29,18 @@ def detections_to_numpy(det: dict, intrinsics: np.ndarray, mask_threshold: float
 
 @torch.no_grad()
 def detect(model: PartDetector, images: torch.Tensor, intrinsics: np.ndarray, device: str = "cpu",
-           batch_size: int = 8) -> list[dict]:
-    """Plain detections (``detections_to_numpy``) for (B, C, S, S) images; intrinsics (3, 3) or (B, 3, 3)."""
+           batch_size: int = 8, depth: np.ndarray | None = None, refine: RefineConfig = RefineConfig()) -> list[dict]:
+    """Plain detections (``detections_to_numpy``) for (B, C, S, S) images; intrinsics (3, 3) or (B, 3, 3).
+
+    With ``depth`` (B, S, S) metres the axes and origins are refined on it (``refine.refine_detections``;
+    the head's own outputs stay as ``axis_head`` / ``origin_head``)."""
     model.eval()
     k = np.broadcast_to(np.asarray(intrinsics), (len(images), 3, 3))
     out = []
     for s in range(0, len(images), batch_size):
         for j, det in enumerate(model(images[s:s + batch_size].to(device))):
-            out.append(detections_to_numpy(det, k[s + j]))
+            det = detections_to_numpy(det, k[s + j])
+            out.append(det if depth is None else refine_detections(det, depth[s + j], k[s + j], refine))
     return out
 
 
@@ -56,14 +61,18 @@ class Predictor:
     """
 
     def __init__(self, model: PartDetector, intrinsics: np.ndarray, noise: NoiseConfig = NoiseConfig(),
-                 device: str = "cpu"):
+                 device: str = "cpu", refine: RefineConfig = RefineConfig()):
         self.model, self.intrinsics, self.noise, self.device = model.eval(), np.asarray(intrinsics), noise, device
+        self.refine = refine
 
-    def predict(self, images: torch.Tensor | np.ndarray, n_samples: int, rng: np.random.Generator) -> list[list[dict]]:
+    def predict(self, images: torch.Tensor | np.ndarray, n_samples: int, rng: np.random.Generator,
+                depth: np.ndarray | None = None) -> list[list[dict]]:
         """``out[b][s]``: sample ``s`` of image ``b``, a dict as ``detections_to_numpy`` with only the
         detections scoring >= ``noise.score_threshold`` and noisy ``motion_type`` / ``axis`` / ``origin``.
 
         images: (B, C, S, S) float in [0, 1] (torch or numpy) or (B, S, S, 3) uint8 RGB.
+        depth: (B, S, S) metres, or None: each sample's axes and origins are refined on it for its sampled
+        motion types (``refine.refine_detections``) before the axis and origin noise.
         """
         images = _as_tensor(images)
         self.model.check_images(images)
@@ -80,6 +89,8 @@ class Predictor:
                 p = np.exp(logits - logits.max(-1, keepdims=True))
                 p = (1 - nz.class_epsilon) * p / p.sum(-1, keepdims=True) + nz.class_epsilon / p.shape[-1]
                 det["motion_type"] = np.array([rng.choice(len(q), p=q) for q in p], dtype=np.int64)
+                if depth is not None:
+                    det = refine_detections(det, depth[b], self.intrinsics, self.refine)
                 det["axis"] = _rotate_small(det["axis"], nz.axis_std_deg, rng)
                 det["origin"] = det["origin"] + rng.normal(0.0, nz.origin_std, size=det["origin"].shape)
                 out[b].append(det)

@@ -22,7 +22,7 @@ from perception.detector.config import DetectorConfig  # noqa: E402
 pytestmark = [pytest.mark.render, pytest.mark.slow]
 
 TINY = DetectorConfig(image_size=64, anchor_scale=4.0, fpn_channels=32, box_head_dim=64, mask_head_channels=32,
-                      motion_hidden=64, rpn_batch_size=32, box_batch_size=32, score_threshold=0.0)
+                      motion_hidden=64, rpn_batch_size=32, box_batch_size=32, score_threshold=0.0, in_channels=3)
 SMALL = ["views=2", "belief.n_samples=2", "belief.num_particles=16", "noise.score_threshold=0.0",
          "camera.width=64", "camera.height=64"]
 

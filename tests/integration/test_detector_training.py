@@ -52,7 +52,7 @@ def test_loss_falls_on_a_fixed_batch(tiny_dataset):
     from perception.detector.dataset import ShardDataset, collate
     from perception.detector.model import PartDetector
 
-    data = ShardDataset(tiny_dataset, 64, min_pixels=4)
+    data = ShardDataset(tiny_dataset, 64, TINY.in_channels, min_pixels=4)
     images, targets = collate([data[0], data[1]])
     assert sum(len(t["boxes"]) for t in targets) > 0
     with torch.random.fork_rng():
@@ -113,7 +113,7 @@ def test_wrong_image_size_is_refused(tiny_dataset):
     with pytest.raises(DatasetError, match="images are 64x64, the model expects 128x128"):
         ShardDataset(tiny_dataset, 128)
     model = PartDetector(TINY).eval()
-    with pytest.raises(ValueError, match=r"expected \(B, 3, 64, 64\)"):
+    with pytest.raises(ValueError, match=r"expected \(B, 4, 64, 64\)"):
         model(torch.zeros(1, 3, 96, 96))
 
 
@@ -145,7 +145,7 @@ def test_predict_samples_are_seeded(tiny_dataset):
     from perception.detector.model import PartDetector
     from perception.detector.predict import Predictor
 
-    data = ShardDataset(tiny_dataset, 64)
+    data = ShardDataset(tiny_dataset, 64, TINY.in_channels)
     with torch.random.fork_rng():
         torch.manual_seed(0)
         model = PartDetector(DetectorConfig(**(TINY.as_dict() | {"score_threshold": 0.0})))

@@ -19,7 +19,7 @@ from conftest_world import require_renderer  # noqa: E402
 TINY_DETECTOR = ["train.steps=2", "train.checkpoint_every=2", "train.image_every=0", "train.warmup_steps=1",
                  "train.batch_size=2", "train.lr=1e-12", "model.fpn_channels=32", "model.box_head_dim=64", "model.mask_head_channels=32",
                  "model.motion_hidden=64", "model.rpn_batch_size=32", "model.box_batch_size=32",
-                 "model.score_threshold=0.0"]
+                 "model.score_threshold=0.0", "model.in_channels=3"]
 
 
 def overrides(root: Path) -> list[str]:
