@@ -25,7 +25,7 @@ from perception.world.scene import CabinetWorld  # noqa: E402
 from planning.domains.manipulation.backend_cases import Case, fixed_cases, judged_object, run_case  # noqa: E402
 from planning.domains.manipulation.domain import ManipulationConfig, ManipulationPOMDP  # noqa: E402
 from planning.domains.manipulation.judge import JUDGE_SCENE  # noqa: E402
-from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE  # noqa: E402
+from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, Joint, holding_limit  # noqa: E402
 from planning.domains.manipulation.physics_backend import PhysicsBackend  # noqa: E402
 
 LIMIT = ManipulationConfig().base_limit
@@ -109,6 +109,36 @@ def test_stiff_open_of_the_lightest_flap_does_not_chatter(door):
     out = judge_execute(obj, open_case(obj, 0, 2))
     j = obj.joint_of_link[2]
     assert out.joint_positions[j] > obj.world.upper[j] - np.deg2rad(5.0) and out.base_displacement < 0.01
+
+
+def test_a_pull_near_a_hinge_moves_nothing_in_the_judge_and_the_kinematic_backend(door):
+    """Issue 7 (open_door): link 0 of doors seed 2 is a 0.17 kg flap held at 0.5 N m. 15 N pulled 2.1 cm from
+    its hinge (face cell (0.9, 0.5): 0.31 N m) leaves it shut in the judge, where the kinematic backend used to
+    predict a 1.18 rad swing; 20 cm from it (0.1, 0.5) both open it ~0.23 rad."""
+    near = run_case(door, Case(("PullH:0", 0.9, 0.5), 0, "PullH"))
+    far = run_case(door, Case(("PullH:0", 0.1, 0.5), 0, "PullH"))
+    assert near.judge[0] < 0.01 and near.kinematic[0] < 0.01, (near.judge, near.kinematic)
+    assert far.judge[0] > 0.15 and abs(far.judge[0] - far.kinematic[0]) < np.deg2rad(5.0), (far.judge, far.kinematic)
+
+
+def test_holding_limit_is_the_worlds(tmp_path):
+    """``kinematics.holding_limit`` with a link's true mass and centre of mass is ``CabinetWorld``'s holding
+    drive limit; doors seed 1 has a 2.6 kg flap held at 14 N m, more than 15 N can exert anywhere on it."""
+    from perception.assets.kinematics import joint_axes
+
+    world = CabinetWorld(load_partnet_mobility(generated(tmp_path, "doors", 1)),
+                         dataclasses.replace(JUDGE_SCENE, render=False))
+    config = ManipulationConfig()
+    axes = joint_axes(world.desc, world.get_joint_positions(), world.base_pose())
+    for j, jt in enumerate(world.desc.movable_joints):
+        link = world.links[jt.child]
+        origin, axis = axes[jt.name]
+        kind = PRISMATIC if jt.type == "prismatic" else REVOLUTE
+        centre = (link.entity_pose * link.cmass_local_pose).p
+        ours = holding_limit(Joint(kind, np.asarray(axis), np.asarray(origin), 0.0, 1.0), link.mass, centre,
+                             config.hold_force, config.hold_gravity_factor)
+        assert ours == pytest.approx(world.hold_limits[j], rel=1e-5), jt.name
+    assert world.hold_limits.max() > 10.0
 
 
 def test_judge_world_holds_parts_at_rest(tmp_path):

@@ -15,7 +15,8 @@ from perception.belief.particles import KinematicBelief  # noqa: E402
 from planning.core.belief import ParticleBelief  # noqa: E402
 from planning.domains.manipulation.domain import ManipulationConfig, ManipulationPOMDP  # noqa: E402
 from planning.domains.manipulation.episode import initial_belief  # noqa: E402
-from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, Joint, deviation, follow  # noqa: E402
+from planning.domains.manipulation.kinematics import (PRISMATIC, REVOLUTE, Joint, compliant_pull,  # noqa: E402
+                                                     deviation, follow, holding_limit)
 from planning.solvers.registry import make_solver  # noqa: E402
 
 
@@ -74,7 +75,7 @@ def test_pull_reveals_joint_and_never_drags(domain):
     rng = np.random.default_rng(0)
     action = ("PullH:0", 0.5, 0.5)
     s, obs, _, _ = domain.step(domain.initial_state(0), action, rng)
-    assert s[3] == 0.0 and s[1][0] == pytest.approx(0.05)
+    assert s[3] == 0.0 and 0.049 < s[1][0] < 0.05 - 0.5 / 2000  # the spring stretched by the hold and friction
     # every hypothesis' own outcome of the pull, scored against the observation the truth produced
     loglik = [domain.obs_log_likelihood(obs, domain.step(domain.initial_state(i), action, rng).next_state, action)
               for i in range(4)]
@@ -158,3 +159,56 @@ def test_open_hypotheses_follow_the_current_belief(domain):
     for _ in range(20):
         (u,) = domain.action_schema.sample_continuous(("OpenDrawer:0",), rng)
         assert domain.model.controller_joint(0, 0, u)[0] == 3  # only particle 3 carries weight
+
+
+def test_pull_near_a_hinge_cannot_beat_the_holding_drive():
+    """Regression (issue 7, open_door): every 5 cm pull used to follow the joint to the point nearest its
+    target, so a grasp 2-4 cm from a hinge promised a ~1 rad swing (a very informative pull) that the judge
+    never showed: 15 N x 0.027 m = 0.41 N m cannot beat the 0.5 N m holding drive, so STRUG pulled there ten
+    times. The fixture door hinges about its edge at y = 0.1; its first grasp cell is 2.5 cm from it."""
+    domain = ManipulationPOMDP(cabinet_belief(), ManipulationConfig(task="open_door", target_link=1))
+    cells = [(0.01, 0.5), (0.99, 0.5)]
+    y = [float(domain.model.grasp_point(1, *c)[1]) for c in cells]
+    near, far = cells[int(np.argmin(y))], cells[int(np.argmax(y))]
+    assert domain.config.pull_force * (min(y) - 0.1) < domain.config.hold_force
+    rng = np.random.default_rng(0)
+    assert domain.step(domain.initial_state(0), ("PullH:1",) + near, rng).next_state[1][1] == 0.0
+    moved = domain.step(domain.initial_state(0), ("PullH:1",) + far, rng).next_state[1][1]
+    assert 0.05 < moved < follow(domain.model.joints[0][1], 0.0, domain.model.grasp_point(1, *far),
+                                 domain.model.grasp_point(1, *far)[None] + [-0.05, 0.0, 0.0])[0]
+
+
+def test_a_heavy_flap_is_held_by_its_weight_where_a_side_door_of_its_size_opens():
+    """A 0.6 x 0.7 m front (2.1 kg at 250 kg/m^3, 2 cm thick), pulled 15 N out at its free edge, 0.68 m from
+    the hinge (10.2 N m): hinged at its top edge the world holds it with 1.5 x its gravity load (10.8 N m) and
+    nothing moves; hinged at a vertical edge it is held at 0.5 N m and opens; a light top flap opens less far
+    than the side door, its weight pulling it back."""
+    mass, hold_base, factor = 250.0 * 0.6 * 0.7 * 0.02, 0.5, 1.5
+    centre = np.array([0.01, 0.0, 0.65])  # behind the face x = 0, which faces -x
+    top = Joint(REVOLUTE, np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0]), 0.0, 1.4)
+    hold = holding_limit(top, mass, centre, hold_base, factor)
+    assert hold == pytest.approx(1.5 * mass * 9.81 * 0.35, rel=1e-3)
+    grasp = np.array([0.0, 0.0, 0.32])
+    out = grasp + [-0.05, 0.0, 0.0]
+    assert compliant_pull(top, 0.0, grasp, out, 2000.0, 15.0, hold, mass, centre) == 0.0
+    assert follow(top, 0.0, grasp, out[None])[0] > 0.05  # what the old model predicted
+    side = Joint(REVOLUTE, np.array([0.0, 0.0, 1.0]), np.array([0.0, -0.3, 0.65]), 0.0, 1.4)
+    grasp_side = np.array([0.0, 0.28, 0.65])
+    assert holding_limit(side, mass, centre, hold_base, factor) == hold_base
+    q_side = compliant_pull(side, 0.0, grasp_side, grasp_side + [-0.05, 0.0, 0.0], 2000.0, 15.0, hold_base, mass,
+                            centre)
+    assert q_side > 0.05
+    light = 0.3
+    q_light = compliant_pull(top, 0.0, grasp, out, 2000.0, 15.0, holding_limit(top, light, centre, hold_base, factor),
+                             light, centre)
+    assert 0.0 < q_light < q_side
+
+
+def test_config_mirrors_the_judged_world():
+    """The kinematic model's holding drive and part density are the judge's world constants."""
+    from perception.world.scene import SceneConfig
+    from planning.domains.manipulation.judge import JUDGE_SCENE
+
+    config = ManipulationConfig()
+    assert config.hold_force == JUDGE_SCENE.hold_force_limit and config.part_density == JUDGE_SCENE.density
+    assert SceneConfig().density == JUDGE_SCENE.density

@@ -128,9 +128,10 @@ def judged_object(family: str, seed: int, root: str | Path, config: Manipulation
                         [joints.index(name) for name in belief.meta["links"]], names)
 
 
-def fixed_cases(obj: JudgedObject, links: list[int], grasp: tuple[float, float] = (0.5, 0.5)) -> list[Case]:
+def fixed_cases(obj: JudgedObject, links: list[int],
+                grasps: list[tuple[float, float]] = ((0.5, 0.5),)) -> list[Case]:
     """Per link in ``links``: an Open executing each particle's hypothesis of it, then PullH / PullV / Push
-    at face coordinates ``grasp``."""
+    at each of the face coordinates ``grasps`` (labelled with the cell unless it is the centre)."""
     model, out = obj.domain.model, []
     for k in links:
         for i, name in enumerate(obj.particle_names):
@@ -139,7 +140,9 @@ def fixed_cases(obj: JudgedObject, links: list[int], grasp: tuple[float, float] 
                 continue
             controller = next(c for c, v in OPENS.items() if v == kind)
             out.append(Case((f"{controller}:{k}", model.controller_param(kind, k, i)), k, f"{controller}:{name}"))
-        out.extend(Case((f"{p}:{k}",) + grasp, k, p) for p in PULLS)
+        for grasp in grasps:
+            tag = "" if tuple(grasp) == (0.5, 0.5) else f"@{grasp[0]:g},{grasp[1]:g}"
+            out.extend(Case((f"{p}:{k}",) + tuple(grasp), k, p + tag) for p in PULLS)
     return out
 
 

@@ -13,11 +13,14 @@ Task sheet
   executes (a draw of u is a draw from the initial belief's hypotheses).
 - Dynamics (analytic, ``kinematics``): a pull drags the grasp point ``pull_distance`` m along its direction
   (PullH: the face normal made horizontal; PullV: down; Push: into the face) with a force-limited compliant
-  gripper; the link follows its true (state's) joint as far as it can. An Open controller (a stiff arm
-  holding the handle rigidly, ``controllers``) moves the grasp point and the link's orientation along its
-  hypothesis' trajectory to that hypothesis' upper limit (a guarded move: it stops at the true joint's
-  limit); the link follows its true joint to the nearest point, and the arm carries the whole object
-  rigidly the rest of the way: the base moves by how far that carries its centre (``base_geometry``).
+  gripper; the link follows its true (state's) joint as far as the hand's force beats the joint's holding
+  drive and the link's weight (its mass from the face's points, ``part_density`` and ``part_thickness``):
+  15 N a few cm from a hinge, or on a heavy flap, turns nothing (``kinematics.compliant_pull``). An Open
+  controller (a stiff arm holding the handle rigidly, ``controllers``) moves the grasp point and the link's
+  orientation along its hypothesis' trajectory to that hypothesis' upper limit (a guarded move: it stops at
+  the true joint's limit); the link follows its true joint to the nearest point, and the arm carries the
+  whole object rigidly the rest of the way: the base moves by how far that carries its centre
+  (``base_geometry``).
   Whatever the true joint cannot follow, beyond ``slack``, is pushed into the base when the hand's force
   limit exceeds the base's sliding friction (``mu * mass * g``).
 - Observations: after a pull or Open, the 8 corners of the acted-on link's box (world, 24 numbers) plus
@@ -41,7 +44,8 @@ from planning.core.pomdp import DomainInfo, StepResult, validate_horizon
 from planning.core.spaces import Action, ActionSchema, ContinuousParam, DiscreteChoice
 from planning.domains.manipulation.base_geometry import base_box
 from planning.domains.manipulation.controllers import OPENS, PULLS, drag_plan
-from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, deviation, follow, move
+from planning.domains.manipulation.kinematics import (PRISMATIC, REVOLUTE, compliant_pull, deviation, holding_limit,
+                                                     move)
 from planning.domains.manipulation.model import ArticulatedModel, ActionSampler
 
 TASKS = ("shelf", "open_drawer", "open_door")
@@ -92,6 +96,27 @@ class ManipulationConfig:
     drawers 4/5 cabinets still yawed 7-12 degrees under a tilted drawer trajectory, at 80 N m 3-6. Outcome
     agreement over the 216 benchmark cases at 20 / 40 / 80 N m: kinematic 0.912 / 0.926 / 0.926, physics
     0.940 / 0.963 / 0.954 (40 and 80 differ by two cases)."""
+    hold_force: float = 0.5
+    """Limit of the drive that holds each joint of the judged world still, N (drawers) / N m (doors): the
+    judge's ``judge.JUDGE_SCENE.hold_force_limit``, a world constant like gravity. A pull moves a part only
+    where its force beats it (``kinematics.compliant_pull``)."""
+    joint_friction: float = 0.02
+    """Effective friction coefficient of the judged world's joints: a pulled joint also resists with this
+    times the force it bears. The world's PhysX coefficient is 0.05 (``SceneConfig.joint_friction``), but its
+    effect on pulls is smaller: 15 N pulled 6.6 cm from a door's hinge (0.99 N m against the 0.5 N m hold)
+    turns it 0.03 rad in the judge, 0.53 rad with the world's friction off (the frictionless model: 0.534).
+    Fit on the doors seeds 0-3 pulls (15 grasps x 3 pulls x 12 links, not Table I's held-out objects): mean
+    |judge - model| 0.0055 / 0.0034 / 0.0055 / 0.017 rad at 0 / 0.02 / 0.03 / 0.05."""
+    hold_gravity_factor: float = 1.5
+    """The world raises a joint's holding limit to this multiple of its link's largest gravity load (so a flap
+    stays where it is set): ``perception.world.scene.CabinetWorld``'s rule."""
+    part_density: float = 250.0
+    """Density of the object's parts, kg/m^3 (the world's ``SceneConfig.density``): with ``part_thickness``
+    and a link's observed face it gives the link's mass, hence a flap's weight and holding limit."""
+    part_thickness: float = 0.0185
+    """Thickness of a moving part behind its observed face, m: the mean of the generator's 0.012-0.025 m wall
+    (``GeneratorConfig.wall``), which a front view does not see. With it the observed faces of doors seeds 0-7
+    weigh 0.8-1.5x the true links (the face areas agree within 10%; the walls vary)."""
     base_mass: float = 6.5
     """Mass of the object, kg: the median of the generated cabinets at the world's 250 kg/m^3 (4.2-15.3 kg over
     drawers/doors seeds 0-3 and drawers 5); it sets the physics backend's weight on the table (was 12, a
@@ -128,7 +153,8 @@ class ManipulationConfig:
                      "keypoint_noise"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"ManipulationConfig.{name}={getattr(self, name)} must be > 0")
-        for name in ("open_damping", "open_rotational_stiffness", "open_rotational_damping", "open_torque"):
+        for name in ("open_damping", "open_rotational_stiffness", "open_rotational_damping", "open_torque",
+                     "hold_force", "joint_friction", "hold_gravity_factor", "part_density", "part_thickness"):
             if getattr(self, name) < 0:
                 raise ValueError(f"ManipulationConfig.{name}={getattr(self, name)} must be >= 0")
         if not 0 < self.open_fraction <= 1:
@@ -167,6 +193,10 @@ class ManipulationPOMDP:
                        "open": config.open_force > config.friction_force}
         self._log_norm = -math.log(config.keypoint_noise * math.sqrt(2 * math.pi))
         self._base_centre = base_box(self.model)[0][:3, 3]  # where a rigid grasp's carried base is measured
+        self._inertials = [self.model.link_inertial(j, config.part_density, config.part_thickness) for j in range(k)]
+        self._holds = np.array([[holding_limit(self.model.joints[i][j], *self._inertials[j], config.hold_force,
+                                               config.hold_gravity_factor) for j in range(k)]
+                                for i in range(self.model.num_particles)]).reshape(self.model.num_particles, k)
         self._physics = None
         if config.backend == "physics":  # imported here: the physics backend imports this module
             from planning.domains.manipulation.physics_backend import PhysicsBackend
@@ -239,7 +269,17 @@ class ManipulationPOMDP:
             return value, max(gap - cfg.slack, 0.0)
         if controller in OPENS:
             return deviation(true, q[link], plan.point, plan.waypoints)[1], 0.0
-        return float(follow(true, q[link], plan.point, plan.waypoints)[-1]), 0.0
+        return self.pull_value(i, q, link, plan.point, plan.waypoints[-1], plan.hand), 0.0
+
+    def pull_value(self, i: int, q: tuple, link: int, point: np.ndarray, target: np.ndarray, hand) -> float:
+        """Joint value of ``link`` in hypothesis ``i`` after the compliant ``hand`` (a ``DragConfig``) drags
+        ``point`` (3, world, at joint values ``q``) towards ``target`` (3,): as far as its force beats the
+        holding drive, the joint's friction and the link's weight (``kinematics.compliant_pull``)."""
+        true = self.model.joints[i][link]
+        mass, centre = self._inertials[link]
+        centre = move(true, q[link] - self.model.current[i, link], centre[None])[0]
+        return compliant_pull(true, q[link], point, target, hand.stiffness, hand.max_force, self._holds[i, link],
+                              mass, centre, self.config.joint_friction)
 
     def link_corners(self, i: int, q: tuple, link: int) -> np.ndarray:
         """(8, 3) world corners of ``link``'s box at joint values ``q`` of hypothesis ``i``."""

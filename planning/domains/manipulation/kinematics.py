@@ -5,7 +5,9 @@ radians (revolute, right-handed about a). ``move(joint, dq, x)`` moves link poin
 where they are. A compliant gripper dragging a link point towards a target moves the joint to the value
 whose point is nearest the target (``follow``); what it cannot follow is the deviation that the gripper's
 force then pushes into the object's base (``deviation``; with a rigid grasp the link's orientation is
-commanded too, and the base is carried by the rotation the joint cannot follow).
+commanded too, and the base is carried by the rotation the joint cannot follow). A weak compliant hand
+moves the joint only as far as its spring force beats the joint's holding drive and the link's weight
+(``compliant_pull``, with ``holding_limit`` the world's drive): a pull close to a hinge turns nothing.
 """
 from __future__ import annotations
 
@@ -109,3 +111,68 @@ def deviation(true: Joint, q: float, point: np.ndarray, targets: np.ndarray, gua
             stop = at_limit[0]  # the controller feels the stop here: this waypoint's overshoot is not pushed
             return float(gaps[:stop].max()) if stop else 0.0, float(values[stop])
     return float(gaps.max()) if len(gaps) else 0.0, float(values[-1]) if len(values) else float(q)
+
+
+GRAVITY_VECTOR = np.array([0.0, 0.0, -9.81])
+"""Gravitational acceleration, world frame (z up), m/s^2."""
+
+
+def holding_limit(joint: Joint, mass: float, centre: np.ndarray, base_limit: float, gravity_factor: float) -> float:
+    """Force (N, prismatic) / torque (N m, revolute) limit of the drive that holds ``joint`` still, as the world
+    sets it (``perception.world.scene.CabinetWorld``): ``base_limit``, raised to ``gravity_factor`` x the
+    largest gravity load of the child link (``mass`` kg, centre of mass ``centre`` (3,), world) over its range:
+    a flap's hinge holds 1.5x its weight times the centre's distance from the hinge; 0 for FIXED."""
+    if joint.kind == PRISMATIC:
+        load = mass * abs(float(joint.axis @ GRAVITY_VECTOR))
+    elif joint.kind == REVOLUTE:
+        lever = float(np.linalg.norm(np.cross(joint.axis, centre - joint.origin)))
+        load = mass * lever * float(np.linalg.norm(np.cross(joint.axis, GRAVITY_VECTOR)))
+    else:
+        return 0.0
+    return max(base_limit, gravity_factor * load)
+
+
+def compliant_pull(joint: Joint, q: float, point: np.ndarray, target: np.ndarray, stiffness: float,
+                   max_force: float, hold: float, mass: float = 0.0, centre: np.ndarray | None = None,
+                   friction: float = 0.0, samples: int = 48) -> float:
+    """Joint value where a compliant pull comes to rest (quasi-static).
+
+    The hand is a spring of ``stiffness`` N/m from link ``point`` (3,), at joint value ``q``, to ``target``
+    (3,), its force clipped to ``max_force`` N. The joint is held by a drive that yields at ``hold`` (N or
+    N m, ``holding_limit``) and the link's weight (``mass`` kg at its centre of mass ``centre`` (3,), at ``q``)
+    acts on it. From ``q`` towards ``follow``'s value (the nearest point to the target, where the spring's
+    pull along the motion vanishes) the joint advances while the spring's generalized force along the
+    motion plus gravity's exceeds ``hold`` plus the joint's friction, ``friction`` x the force the joint
+    bears (PhysX's joint friction coefficient: the hand's pull and the weight, less their part along a
+    slide), and stops where it first does not (``samples`` values, linear in between). So a pull whose force
+    times its lever about the hinge cannot beat the drive, the friction and the weight leaves the joint at
+    ``q``: 15 N, 2.7 cm from a flap's hinge, against 0.5 N m, does not open it.
+    """
+    target = np.asarray(target, np.float64).reshape(3)
+    end = float(follow(joint, q, point, target[None])[0])
+    if joint.kind == FIXED or abs(end - q) < 1e-9:
+        return float(q)
+    values = np.linspace(q, end, samples)
+    dq = values - q
+    reached = move_along(joint, dq, point)
+    force = stiffness * (target - reached)
+    norm = np.linalg.norm(force, axis=1)
+    force *= np.minimum(1.0, max_force / np.maximum(norm, 1e-12))[:, None]
+    load = force + mass * GRAVITY_VECTOR  # what the joint bears (quasi-static)
+    if joint.kind == PRISMATIC:
+        drive = load @ joint.axis
+        load = load - drive[:, None] * joint.axis
+    else:
+        drive = np.einsum("ti,ti->t", force, np.cross(joint.axis, reached - joint.origin))
+        if mass > 0 and centre is not None:
+            com = move_along(joint, dq, np.asarray(centre, np.float64))
+            drive = drive + mass * np.cross(joint.axis, com - joint.origin) @ GRAVITY_VECTOR
+    drive = np.sign(end - q) * drive - hold - friction * np.linalg.norm(load, axis=1)
+    stuck = np.flatnonzero(drive <= 0.0)
+    if not len(stuck):
+        return end
+    j = int(stuck[0])
+    if j == 0:
+        return float(q)
+    t = drive[j - 1] / (drive[j - 1] - drive[j])
+    return float(values[j - 1] + t * (values[j] - values[j - 1]))

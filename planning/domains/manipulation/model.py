@@ -43,6 +43,9 @@ class ArticulatedModel:
         self.keypoints, self.normals, self.grasp_cells, self.default_grasp = [], [], [], []
         self.point_cells: list[np.ndarray] = []
         """Per link, the flat grasp cell (a * GRASP_GRID + b) of each of its points (belief order)."""
+        self.face_areas, self.face_centres = [], []
+        """Per link, the area (m^2) and world centre (3,) of its front face's box (the points' extent in the
+        face plane), for its mass and weight (``link_inertial``)."""
         for j in range(k):
             pts = belief.points[belief.segments[j]]
             axes, centre = _frame(pts, viewer)
@@ -50,6 +53,8 @@ class ArticulatedModel:
             lo, hi = local.min(axis=0), local.max(axis=0)
             corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
             self.keypoints.append(corners @ axes + centre)
+            self.face_areas.append(float((hi[0] - lo[0]) * (hi[1] - lo[1])))
+            self.face_centres.append(centre + (0.5 * (lo[:2] + hi[:2])) @ axes[:2])
             self.normals.append(axes[2])
             self.grasp_cells.append(self._cells(pts, local, lo, hi))
             cell = np.clip(((local[:, :2] - lo[:2]) / np.maximum(hi[:2] - lo[:2], 1e-9) * GRASP_GRID).astype(int),
@@ -92,6 +97,12 @@ class ArticulatedModel:
         """The ``u`` for which ``controller_joint`` returns ``particle``'s own hypothesis of ``link``."""
         ids = self.by_kind[kind][link]
         return (ids.index(particle) + 0.5) / len(ids)
+
+    def link_inertial(self, link: int, density: float, thickness: float) -> tuple[float, np.ndarray]:
+        """(mass kg, world centre of mass (3,)) of ``link`` as a slab of its front face's box, ``thickness`` m
+        deep behind the face, of ``density`` kg/m^3 (what the points say, at the belief's joint values)."""
+        mass = density * self.face_areas[link] * thickness
+        return mass, self.face_centres[link] - 0.5 * thickness * self.normals[link]
 
     def is_fixed(self, particle: int, link: int) -> bool:
         return self.joints[particle][link].kind == FIXED

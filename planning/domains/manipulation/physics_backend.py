@@ -4,8 +4,10 @@ the judge's own gripper and controllers (``controllers.drag_plan``).
 For particle i of a ``KinematicBelief`` the articulation is: a FREE base (a box over the belief's body
 points -- ``base_geometry.base_box`` -- in the object's front frame, ``ManipulationConfig.base_mass`` kg,
 friction ``base_friction``) standing on a static table whose top is the lowest observed point; and one
-child link per candidate link (a thin box over its segment points, ``link_mass`` kg) on the hypothesised
-joint (prismatic / revolute with its limits, welded when the particle says fixed). Child links collide with
+child link per candidate link (a box over its segment points, ``ManipulationConfig.part_thickness`` deep, of
+``part_density``: ``ArticulatedModel.link_inertial``, as the kinematic backend weighs it) on the hypothesised
+joint (prismatic / revolute with its limits, welded when the particle says fixed; held by the world's drive,
+``kinematics.holding_limit`` of ``ManipulationConfig.hold_force``). Child links collide with
 nothing (no child-base, child-child or child-table contact): only the base touches the table, so what
 the hand cannot move along the joint goes into the base through the joint, as in the kinematic backend.
 
@@ -27,8 +29,8 @@ from perception.world.articulation import axis_frame
 from perception.world.gripper import drag_link
 from planning.domains.manipulation.base_geometry import MIN_BASE_DEPTH, base_box
 from planning.domains.manipulation.controllers import drag_plan
-from planning.domains.manipulation.domain import GRAVITY, ManipulationConfig
-from planning.domains.manipulation.kinematics import FIXED, PRISMATIC, REVOLUTE, Joint, move
+from planning.domains.manipulation.domain import ManipulationConfig
+from planning.domains.manipulation.kinematics import FIXED, PRISMATIC, REVOLUTE, holding_limit, move
 from planning.domains.manipulation.model import ArticulatedModel
 
 
@@ -38,11 +40,6 @@ class PhysicsBackendConfig:
 
     timestep: float = 1 / 240
     """Physics step, s (the judge's ``SceneConfig.timestep``)."""
-    link_mass: float = 0.5
-    """Mass of each candidate link, kg; the base gets ``base_mass`` minus these, so the weight on the table
-    (and the sliding friction) is ``ManipulationConfig.friction_force`` as in the kinematic backend."""
-    link_thickness: float = 0.02
-    """Thickness of a candidate link's box along its face normal, m (observed faces are flat)."""
     min_base_depth: float = MIN_BASE_DEPTH
     """Smallest depth of the base box behind its front, m (a single view may see only the front)."""
     joint_friction: float = 0.05
@@ -51,9 +48,6 @@ class PhysicsBackendConfig:
     """Stiffness of the drive holding each joint at its set value (``SceneConfig.hold_stiffness``)."""
     hold_damping: float = 50.0
     """Damping of the holding drive (``SceneConfig.hold_damping``)."""
-    hold_force_limit: float = 0.5
-    """Force (N) / torque (N m) limit of the holding drive, raised to 1.5x the link's gravity load
-    (``judge.JUDGE_SCENE.hold_force_limit``, the judge's world; was 5, the render stage's)."""
 
 
 def _pose(rotation: np.ndarray, position: np.ndarray) -> np.ndarray:
@@ -100,7 +94,9 @@ class HypothesisWorld:
         base = builder.create_link_builder()
         base.set_name("base")
         base.add_box_collision(sapien.Pose(), half, material=material)
-        base_mass = max(config.base_mass - physics.link_mass * model.num_links, 0.1 * config.base_mass)
+        masses = [max(model.link_inertial(k, config.part_density, config.part_thickness)[0], 0.01)  # > 0 for PhysX
+                  for k in range(model.num_links)]
+        base_mass = max(config.base_mass - sum(masses), 0.1 * config.base_mass)
         base.set_mass_and_inertia(base_mass, sapien.Pose(), _box_inertia(base_mass, 2 * half))
         base.set_joint_properties("undefined", [], sapien.Pose(), sapien.Pose())
         limits = []
@@ -110,15 +106,15 @@ class HypothesisWorld:
             lb.set_name(f"link_{k}")
             lb.set_joint_name(f"joint_{k}")
             lb.collision_groups = [0, 0, 0, 0]  # collides with nothing: the joint alone couples it to the base
-            face, size = self._link_box(model, k, physics.link_thickness)
+            face, size = self._link_box(model, k, config.part_thickness)
             local = np.linalg.inv(frame @ _joint_motion(joint.kind, self.current[k])) @ face
             lb.add_box_collision(sapien.Pose(local), size / 2, material=material)
-            lb.set_mass_and_inertia(physics.link_mass, sapien.Pose(local), _box_inertia(physics.link_mass, size))
+            lb.set_mass_and_inertia(masses[k], sapien.Pose(local), _box_inertia(masses[k], size))
             kind = {PRISMATIC: "prismatic", REVOLUTE: "revolute_unwrapped", FIXED: "fixed"}[joint.kind]
             lb.set_joint_properties(kind, [] if joint.kind == FIXED else [[joint.lower, joint.upper]],
                                     sapien.Pose(np.linalg.inv(base_pose) @ frame), sapien.Pose(),
                                     physics.joint_friction, 0.0)
-            limits.append(self._hold_limit(joint, face[:3, 3], physics))
+            limits.append(holding_limit(joint, masses[k], face[:3, 3], config.hold_force, config.hold_gravity_factor))
         self.articulation = builder.build()
         self.articulation.set_root_pose(sapien.Pose(base_pose))
         self.links = {link.name: link for link in self.articulation.get_links()}
@@ -155,17 +151,6 @@ class HypothesisWorld:
         builder.add_box_collision(sapien.Pose(), size / 2, material=material)
         builder.set_initial_pose(sapien.Pose([base_pose[0, 3], base_pose[1, 3], top - size[2] / 2]))
         builder.build_static(name="table")
-
-    def _hold_limit(self, joint: Joint, com: np.ndarray, physics: PhysicsBackendConfig) -> float:
-        g = np.array([0.0, 0.0, -GRAVITY])
-        if joint.kind == PRISMATIC:
-            load = physics.link_mass * abs(joint.axis @ g)
-        elif joint.kind == REVOLUTE:
-            lever = np.linalg.norm(np.cross(joint.axis, com - joint.origin))
-            load = physics.link_mass * lever * np.linalg.norm(np.cross(joint.axis, g))
-        else:
-            load = 0.0
-        return max(physics.hold_force_limit, 1.5 * load)
 
     # --- state -------------------------------------------------------------------------------------
     def get_joint_positions(self) -> np.ndarray:
