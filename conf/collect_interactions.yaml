@@ -1,5 +1,8 @@
 # Pull-interaction collection: num_objects x configs views, `pixels` movable-link pixels per view, each pulled
 # with PullH and PullV. Defaults: perception.affordance.collect.InteractionJob, interactions.PullConfig.
+# Training set (default, ~11 min on 2 shared cores): python -m pipeline.collect_interactions
+# Held-out set (eval_affordance's default dataset, ~1 min):
+#   python -m pipeline.collect_interactions object.seed=100000 num_objects=30 configs=2 num_shards=2
 defaults:
   - collect_interactions_schema
   - _self_
@@ -9,4 +12,4 @@ defaults:
   - camera: head
 
 shard: null
-out_dir: ${paths.data_dir}/affordance/${object.name}_seed${object.seed}
+out_dir: ${paths.data_dir}/affordance/${object.name}_seed${object.seed}_n${num_objects}

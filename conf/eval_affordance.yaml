@@ -6,5 +6,5 @@ defaults:
   - hydra: default
 
 checkpoint: ???
-dataset: ${paths.data_dir}/affordance/mixed_seed100000
+dataset: ${paths.data_dir}/affordance/mixed_seed100000_n30
 out_dir: ${dirname:${dirname:${checkpoint}}}/eval/${basename:${checkpoint}}_${basename:${dataset}}

@@ -6,5 +6,5 @@ defaults:
   - paths: default
   - hydra: default
 
-dataset: ${paths.data_dir}/affordance/mixed_seed0
+dataset: ${paths.data_dir}/affordance/mixed_seed0_n120
 out_dir: ${paths.data_dir}/affordance_model/unet_${basename:${dataset}}_seed${train.seed}

@@ -1,7 +1,7 @@
 """Collect Where2Act-style pull interactions (sharded, resumable, progress bar, interactions/s).
 
     python -m pipeline.collect_interactions                                  # training objects (seed 0..)
-    python -m pipeline.collect_interactions object.seed=100000 num_objects=8 out_dir=data/affordance/heldout
+    python -m pipeline.collect_interactions object.seed=100000 num_objects=30 configs=2 num_shards=2  # held-out
     python -m pipeline.collect_interactions shard=1                          # one shard of the job
 """
 import dataclasses

@@ -29,6 +29,9 @@ class EvalAffordanceSchema:
     top_k: int = 5
     heatmap_frames: int = 4
     seed: int = 0
+    check_labels: int = 8
+    """Stored interactions per view re-executed to check that execution reproduces the labels."""
+    device: str = "cpu"
     num_threads: int = 1
     progress: bool = True
 
@@ -43,15 +46,20 @@ def run(cfg) -> dict:
     torch.set_num_threads(int(cfg.num_threads))
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "eval_config.yaml")
-    model = load_affordance(cfg.checkpoint)
+    model = load_affordance(cfg.checkpoint, device=cfg.device)
     rng = np.random.default_rng(np.random.SeedSequence(cfg.seed))
-    results = evaluate_affordance(model, cfg.dataset, out_dir, rng, cfg.top_k, cfg.heatmap_frames, cfg.progress)
+    results = evaluate_affordance(model, cfg.dataset, out_dir, rng, cfg.top_k, cfg.heatmap_frames, cfg.progress,
+                                  cfg.check_labels)
     results |= {"checkpoint": str(cfg.checkpoint), "dataset": str(cfg.dataset)}
     tmp = out_dir / f".metrics.json.tmp-{os.getpid()}"
     tmp.write_text(json.dumps(results, indent=1))
     os.replace(tmp, out_dir / "metrics.json")
+    pp = " ".join(f"{p}: {v['top5_success']:.3f}/{v['random_success']:.3f}"
+                  for p, v in results["per_primitive"].items())
     print(f"top5_success={results['top5_success']:.3f} random_success={results['random_success']:.3f} "
-          f"pr_auc={results['pr_auc']:.3f}; wrote {out_dir / 'metrics.json'}")
+          f"(per primitive top5/random {pp}); joint top5={results['joint']['top5_success']:.3f} "
+          f"random={results['joint']['random_success']:.3f}; pr_auc={results['pr_auc']:.3f}; "
+          f"label_agreement={results['label_agreement']:.3f}; wrote {out_dir / 'metrics.json'}")
     return results
 
 

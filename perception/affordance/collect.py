@@ -31,10 +31,10 @@ from perception.world.views import object_bounds, sample_view
 class InteractionJob:
     """Everything that defines an interaction dataset (its hash goes into the manifest)."""
 
-    num_objects: int = 20
+    num_objects: int = 120
     configs: int = 3
     """Joint configurations (one view each) per object."""
-    pixels: int = 16
+    pixels: int = 24
     """Sampled movable-link pixels per frame; each is pulled with every primitive."""
     open_probability: float = 0.5
     num_shards: int = 4

@@ -2,10 +2,13 @@
 
 For every frame of a held-out interaction dataset (its views are replayed from the job's seeds), and each
 primitive, the 5 object pixels with the highest predicted actionability and 5 uniformly random object
-pixels are pulled in simulation; ``top5_success`` / ``random_success`` are the success rates.
+pixels are pulled in simulation; ``top5_success`` / ``random_success`` are the success rates (the headline,
+per primitive as in Where2Act). ``joint`` does the same over (pixel, primitive) pairs, the planner's action
+space. ``DEFINITIONS`` states every metric; it is written into metrics.json.
 """
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import matplotlib
@@ -27,12 +30,15 @@ from perception.affordance.train import InteractionDataset  # noqa: E402
 def heatmaps(model: ActionabilityUNet, images: torch.Tensor, batch_size: int = 16) -> np.ndarray:
     """(B, 2, H, W) actionability probabilities of (B, 4, H, W) RGB-D images."""
     model.eval()
-    return np.concatenate([torch.sigmoid(model(images[s:s + batch_size])).numpy()
+    device = next(model.parameters()).device
+    return np.concatenate([torch.sigmoid(model(images[s:s + batch_size].to(device))).cpu().numpy()
                            for s in range(0, len(images), batch_size)])
 
 
-def save_heatmap_png(rgb: np.ndarray, heat: np.ndarray, path: Path, title: str = "") -> Path:
-    """RGB with the PullH and PullV heatmaps overlaid side by side (the paper's Fig. 3 bottom)."""
+def save_heatmap_png(rgb: np.ndarray, heat: np.ndarray, path: Path, title: str = "",
+                     marks: list[np.ndarray] | None = None) -> Path:
+    """RGB with the PullH and PullV heatmaps overlaid side by side (the paper's Fig. 3 bottom); ``marks``:
+    per primitive, (N, 2) (row, col) pixels drawn as white crosses (the evaluated top-k)."""
     fig, axes = plt.subplots(1, 3, figsize=(9, 3.2))
     axes[0].imshow(rgb)
     axes[0].set_title(title or "RGB")
@@ -40,6 +46,9 @@ def save_heatmap_png(rgb: np.ndarray, heat: np.ndarray, path: Path, title: str =
         ax.imshow(rgb)
         ax.imshow(h, cmap="jet", alpha=0.5, vmin=0, vmax=1)
         ax.set_title(name)
+    for ax, m in zip(axes[1:], marks or []):
+        if len(m):
+            ax.scatter(np.asarray(m)[:, 1], np.asarray(m)[:, 0], marker="x", c="white", s=25, linewidths=1)
     for ax in axes:
         ax.axis("off")
     fig.tight_layout()
@@ -51,34 +60,110 @@ def save_heatmap_png(rgb: np.ndarray, heat: np.ndarray, path: Path, title: str =
     return path
 
 
+DEFINITIONS = {
+    "top5_success": "headline, Where2Act's per-primitive definition: per held-out view and primitive, the k "
+                    "object pixels with the highest predicted actionability of that primitive are pulled with it; "
+                    "the success rate over all these pulls (views x primitives x k, i.e. the mean over primitives)",
+    "random_success": "the same with k uniformly random object pixels (mask >= 0: movable and fixed links) per "
+                      "view and primitive, same views, same run",
+    "joint": "the planner's action space: per view, the k best (pixel, primitive) pairs over both heatmaps vs k "
+             "uniformly random (pixel, primitive) pairs on the object",
+    "pr_auc": "average precision of the predicted actionability at the held-out labelled interactions "
+              "(all primitives pooled; per primitive under per_primitive)",
+    "label_agreement": "fraction of re-executed stored held-out interactions whose outcome equals the stored label",
+    "frames_with_success": "per primitive, fraction of views with at least one successful labelled interaction "
+                           "(how often that primitive can succeed at all on a view)",
+}
+
+
+def top_pixels(heat: np.ndarray, on_object: np.ndarray, k: int) -> np.ndarray:
+    """(<=k, 2) (row, col) of the ``k`` highest ``heat`` (H, W) pixels where ``on_object`` (H, W) is true,
+    best first (ties by raster order)."""
+    cand = np.argwhere(on_object)
+    return cand[np.argsort(-heat[on_object], kind="stable")[:k]]
+
+
+def top_pairs(heat: np.ndarray, on_object: np.ndarray, k: int) -> np.ndarray:
+    """(<=k, 3) (primitive, row, col) of the ``k`` highest (pixel, primitive) pairs of ``heat`` (P, H, W) on
+    the object, best first."""
+    cand = np.argwhere(np.broadcast_to(on_object, heat.shape))
+    return cand[np.argsort(-heat[:, on_object].reshape(-1), kind="stable")[:k]]
+
+
+def _ratio(top: float, rand: float) -> float | None:
+    """top / random; None (JSON null) when random never succeeded."""
+    return float(top / rand) if rand > 0 else None
+
+
 def evaluate_affordance(model: ActionabilityUNet, dataset_dir: str | Path, out_dir: Path, rng: np.random.Generator,
-                        k: int = 5, heatmap_frames: int = 4, progress: bool = True) -> dict:
+                        k: int = 5, heatmap_frames: int = 4, progress: bool = True, check_labels: int = 8) -> dict:
+    """Metrics of ``model`` on the held-out interaction dataset ``dataset_dir`` (see ``DEFINITIONS``); writes
+    heatmap PNGs (chosen top-k pixels marked) and ``pulls.json`` (every executed pull) under ``out_dir``.
+    ``check_labels``: stored interactions per view re-executed to check that execution reproduces the labels."""
     data = InteractionDataset(dataset_dir, model.config.image_size)
     job = job_from_dict(data.manifest["config"])
     heat = heatmaps(model, torch.stack([data.image(i) for i in range(len(data))]))
     labelled = heat[data.frame, data.primitive, data.pixel[:, 0], data.pixel[:, 1]]
     results = {"pr_auc": pr_auc(labelled, data.success), "labels": int(len(data.success)),
                "label_success_rate": float(np.mean(data.success)) if len(data.success) else float("nan")}
-    top, rand, f = {p: [] for p in PRIMITIVES}, {p: [] for p in PRIMITIVES}, 0
+    top, rand = {p: [] for p in PRIMITIVES}, {p: [] for p in PRIMITIVES}
+    joint_top, joint_rand, joint_prims, agree, pulls, f = [], [], [], [], [], 0
     objects = list(dict.fromkeys(fr["object_index"] for fr in data.frames))  # stored (shard) order
     for i in tqdm(objects, desc="eval affordance", disable=not progress):
         for view in scene_views(job, i, Path(dataset_dir) / "objects", view_rng(job, i)):
-            if not np.array_equal(view.rgb, data.rgb[f]):
+            if not np.array_equal(view.rgb, data.rgb[f]) or not np.array_equal(view.mask, data.mask[f]):
                 raise RuntimeError(f"{dataset_dir}: replayed view {f} differs from the stored one")
-            on_object = np.argwhere(view.mask >= 0)
+
+            def pull(kind: str, p: int, r: int, c: int) -> bool:
+                res = view.pull(int(r), int(c), PRIMITIVES[p], job.pull)
+                pulls.append({"frame": f, "object": view.world.desc.name, "kind": kind, "primitive": PRIMITIVES[p],
+                              "pixel": [int(r), int(c)], "heat": float(heat[f, p, r, c]), "link": int(view.mask[r, c]),
+                              "movable": bool(view.movable[r, c]), "success": res.success,
+                              "joint_change": res.joint_change, "cosine": res.cosine})
+                return res.success
+
+            for n in np.flatnonzero(data.frame == f)[:check_labels]:
+                agree.append(pull("label", int(data.primitive[n]), *data.pixel[n]) == bool(data.success[n]))
+            on_object = view.mask >= 0
+            cand = np.argwhere(on_object)
+            marks = []
             for p, primitive in enumerate(PRIMITIVES):
-                scores = heat[f, p][view.mask >= 0]
-                best = on_object[np.argsort(-scores, kind="stable")[:k]]
-                randoms = on_object[rng.choice(len(on_object), size=min(k, len(on_object)), replace=False)]
-                top[primitive] += [view.pull(int(r), int(c), primitive, job.pull).success for r, c in best]
-                rand[primitive] += [view.pull(int(r), int(c), primitive, job.pull).success for r, c in randoms]
+                best = top_pixels(heat[f, p], on_object, k)
+                marks.append(best)
+                randoms = cand[rng.choice(len(cand), size=min(k, len(cand)), replace=False)]
+                top[primitive] += [pull("top", p, r, c) for r, c in best]
+                rand[primitive] += [pull("random", p, r, c) for r, c in randoms]
+            pairs = np.argwhere(np.broadcast_to(on_object, heat[f].shape))
+            best_pairs = top_pairs(heat[f], on_object, k)
+            joint_top += [pull("joint_top", p, r, c) for p, r, c in best_pairs]
+            joint_prims += [PRIMITIVES[p] for p, _, _ in best_pairs]
+            joint_rand += [pull("joint_random", p, r, c)
+                           for p, r, c in pairs[rng.choice(len(pairs), size=min(k, len(pairs)), replace=False)]]
             if f < heatmap_frames:
-                save_heatmap_png(view.rgb, heat[f], out_dir / f"heatmap_{f:03d}.png", view.world.desc.name[:24])
+                save_heatmap_png(view.rgb, heat[f], out_dir / f"heatmap_{f:03d}.png", view.world.desc.name[:24],
+                                 marks=marks)
             f += 1
-    results["top5_success"] = success_rate(sum(top.values(), []))
-    results["random_success"] = success_rate(sum(rand.values(), []))
-    results["per_primitive"] = {p: {"top5_success": success_rate(top[p]), "random_success": success_rate(rand[p]),
-                                    "pr_auc": pr_auc(labelled[data.primitive == j], data.success[data.primitive == j])}
-                                for j, p in enumerate(PRIMITIVES)}
-    results["executed"] = {"top5": len(sum(top.values(), [])), "random": len(sum(rand.values(), []))}
+    def rates(tops: list[bool], randoms: list[bool]) -> dict:
+        t, r = success_rate(tops), success_rate(randoms)
+        return {"top5_success": t, "random_success": r, "ratio": _ratio(t, r)}
+
+    results |= rates(sum(top.values(), []), sum(rand.values(), []))
+    results["per_primitive"] = {}
+    for j, p in enumerate(PRIMITIVES):
+        sel = data.primitive == j
+        results["per_primitive"][p] = rates(top[p], rand[p]) | {
+            "pr_auc": pr_auc(labelled[sel], data.success[sel]),
+            "label_success_rate": success_rate(list(data.success[sel])),
+            "frames_with_success": len(set(data.frame[sel & data.success].tolist())) / max(len(data), 1)}
+    results["joint"] = rates(joint_top, joint_rand) | {"top5_primitives": {p: joint_prims.count(p) for p in PRIMITIVES}}
+    results["label_agreement"] = success_rate(agree)
+    results["executed"] = {"top5": len(sum(top.values(), [])), "random": len(sum(rand.values(), [])),
+                           "joint_top5": len(joint_top), "joint_random": len(joint_rand), "label_checks": len(agree),
+                           "frames": f, "objects": len(objects)}
+    results["k"] = k
+    results["definitions"] = DEFINITIONS
+    out_dir.mkdir(parents=True, exist_ok=True)
+    tmp = out_dir / ".pulls.json.tmp"
+    tmp.write_text(json.dumps(pulls))
+    tmp.replace(out_dir / "pulls.json")
     return results

@@ -1,8 +1,12 @@
 """Train the actionability U-Net with per-pixel binary cross-entropy on collected pull labels.
 
-Supervision per frame and primitive: the simulated pixels with their labels (weight 1), and every pixel
-off a movable link (fixed links, background) as a free negative with weight ``negative_weight`` (a pull
-there fails by the label's first rule). Seeded and resumable as the detector's trainer: the batch order
+Supervision per frame and primitive: the simulated pixels with their labels, and every pixel off a movable
+link (fixed links of the object, background) as a free negative (a pull there fails by the label's first
+rule). With ``balanced`` (the default) the loss per frame and primitive is the weighted mean BCE of the
+labelled pixels + ``negative_weight`` x the mean BCE over the object's fixed-link pixels +
+``background_weight`` x the mean over the background, so the few labels are not drowned by ~16k free
+negatives; without it every free negative has the per-pixel weight ``negative_weight`` (and the background
+the same) against 1 per label. Seeded and resumable as the detector's trainer: the batch order
 is a pure function of the step, torch's global generator runs inside ``fork_rng`` and is checkpointed.
 """
 from __future__ import annotations
@@ -29,14 +33,24 @@ from perception.detector.train import batch_indices
 class AffordanceTrainConfig:
     steps: int = 1500
     """Optimizer steps."""
-    batch_size: int = 16
+    batch_size: int = 8
     lr: float = 2.0e-3
-    """AdamW learning rate (constant)."""
+    """AdamW peak learning rate."""
+    cosine: bool = True
+    """Decay the learning rate to 0 over ``steps`` with a half cosine (else constant)."""
+    flip: bool = True
+    """Mirror each training image left-right with probability 1/2 (a mirrored scene is a valid scene: the
+    pull directions come from the mirrored normals, PullV is unchanged); a pure function of seed, step, slot."""
     weight_decay: float = 1.0e-4
-    negative_weight: float = 0.05
-    """Weight of the free negatives (pixels off movable links)."""
+    negative_weight: float = 1.5
+    """Weight of the free negatives on the object's fixed links (balanced: of their mean BCE against the
+    labels' mean; else per pixel, background included)."""
+    background_weight: float = 0.1
+    """balanced only: weight of the mean BCE over background pixels (never evaluated or planned on)."""
+    balanced: bool = True
+    """Per-term means (see the module doc) instead of per-pixel weights."""
     positive_weight: float = 3.0
-    """Extra weight of successful pulls (successes are the minority)."""
+    """Extra weight of successful pulls among the labels."""
     checkpoint_every: int = 250
     log_every: int = 25
     seed: int = 0
@@ -54,12 +68,15 @@ class InteractionDataset:
         for shard in self.manifest["shards"]:
             folder = self.root / shard["path"]
             with np.load(folder / "frames.npz") as data:
-                for k in parts:
-                    parts[k].append(data[k] + (offset if k == "frame" else 0))
+                for k in parts:  # ``bool + 0`` would promote the masks and labels to int64 (``~`` then is -1/-2)
+                    parts[k].append(data[k] + offset if k == "frame" else data[k])
             self.frames += json.loads((folder / "frames.json").read_text())["frames"]
             offset = len(self.frames)
         for k, v in parts.items():
             setattr(self, k, np.concatenate(v))
+        for k in ("movable", "success"):
+            if getattr(self, k).dtype != bool:
+                raise DatasetError(f"dataset={self.root}: {k} is {getattr(self, k).dtype}, expected bool")
         if self.rgb.shape[1:3] != (image_size, image_size):
             raise DatasetError(f"dataset={self.root}: images are {self.rgb.shape[1]}x{self.rgb.shape[2]}, the "
                                f"affordance model expects {image_size}x{image_size} (model.image_size)")
@@ -72,15 +89,34 @@ class InteractionDataset:
         rgb = torch.from_numpy(self.rgb[i]).permute(2, 0, 1).float() / 255.0
         return torch.cat([rgb, torch.from_numpy(self.depth[i]).float()[None]])
 
-    def labels(self, i: int, negative_weight: float, positive_weight: float) -> tuple[torch.Tensor, torch.Tensor]:
-        """(2, H, W) targets and weights of frame ``i``."""
+    def labels(self, i: int, negative_weight: float, positive_weight: float,
+               background_weight: float | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """(2, H, W) targets and weights of frame ``i``. With ``background_weight`` None, per-pixel weights:
+        ``negative_weight`` off movable links, ``positive_weight`` / 1 on successful / failed labels; else
+        balanced: per primitive the label weights sum to 1, the fixed-link pixels' to ``negative_weight``
+        and the background's to ``background_weight`` (a frame's loss is a weighted sum of three means)."""
         h, w = self.mask.shape[1:]
         target = torch.zeros(2, h, w)
-        weight = torch.from_numpy(~self.movable[i]).float().expand(2, h, w).clone() * negative_weight
+        off = torch.from_numpy(np.logical_not(self.movable[i])).float()
+        if background_weight is None:
+            weight = off.expand(2, h, w).clone() * negative_weight
+        else:
+            fixed = torch.from_numpy((self.mask[i] >= 0) & np.logical_not(self.movable[i])).float()
+            background = torch.from_numpy(self.mask[i] < 0).float()
+            plane = (fixed * negative_weight / max(float(fixed.sum()), 1.0)
+                     + background * background_weight / max(float(background.sum()), 1.0))
+            weight = plane.expand(2, h, w).clone()
         sel = self.frame == i
         for (r, c), p, s in zip(self.pixel[sel], self.primitive[sel], self.success[sel]):
             target[p, r, c] = float(s)
             weight[p, r, c] = positive_weight if s else 1.0
+        if background_weight is not None:
+            for p in range(2):
+                on = np.zeros((h, w), bool)
+                on[tuple(self.pixel[sel & (self.primitive == p)].T)] = True
+                if on.any():
+                    labelled = torch.from_numpy(on)
+                    weight[p][labelled] /= float(weight[p][labelled].sum())
         return target, weight
 
 
@@ -110,10 +146,18 @@ def train_affordance(dataset_dir: str | Path, out_dir: str | Path, model_cfg: UN
         for step in tqdm(range(start, cfg.steps), initial=start, total=cfg.steps, desc="train affordance",
                          disable=not progress):
             idx = batch_indices(cfg.seed, step, len(data), cfg.batch_size)
-            images = torch.stack([data.image(int(i)) for i in idx]).to(device)
-            tw = [data.labels(int(i), cfg.negative_weight, cfg.positive_weight) for i in idx]
-            target = torch.stack([t for t, _ in tw]).to(device)
-            weight = torch.stack([w for _, w in tw]).to(device)
+            images = torch.stack([data.image(int(i)) for i in idx])
+            tw = [data.labels(int(i), cfg.negative_weight, cfg.positive_weight,
+                              cfg.background_weight if cfg.balanced else None) for i in idx]
+            target = torch.stack([t for t, _ in tw])
+            weight = torch.stack([w for _, w in tw])
+            if cfg.flip:
+                mirror = torch.from_numpy(np.random.default_rng([cfg.seed, step, 1]).random(len(idx)) < 0.5)
+                images, target, weight = (torch.where(mirror[:, None, None, None], x.flip(-1), x)
+                                          for x in (images, target, weight))
+            images, target, weight = images.to(device), target.to(device), weight.to(device)
+            for group in optimizer.param_groups:
+                group["lr"] = cfg.lr * (0.5 * (1.0 + np.cos(np.pi * step / cfg.steps)) if cfg.cosine else 1.0)
             logits = model(images)
             loss = (F.binary_cross_entropy_with_logits(logits, target, reduction="none") * weight).sum() / weight.sum()
             optimizer.zero_grad(set_to_none=True)

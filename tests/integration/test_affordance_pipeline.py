@@ -88,11 +88,16 @@ def test_collect_train_eval_stages(tmp_path):
             f"dataset={tmp_path / 'data'}", f"out_dir={tmp_path / 'run'}", "train.steps=2", "train.batch_size=1",
             "progress=false"]))
         ecfg = compose(config_name="eval_affordance", overrides=[
-            f"checkpoint={summary['checkpoint']}", f"dataset={tmp_path / 'data'}", "heatmap_frames=1", "progress=false"])
+            f"checkpoint={summary['checkpoint']}", f"dataset={tmp_path / 'data'}", "heatmap_frames=1",
+            "progress=false"])
         results = eval_affordance.run(ecfg)
     metrics = json.loads((Path(ecfg.out_dir) / "metrics.json").read_text())
     assert {"top5_success", "random_success", "pr_auc"} <= set(metrics)
     assert metrics["executed"]["top5"] == 10 and results["labels"] == 6
+    assert metrics["executed"]["joint_top5"] == 5 and {"top5_success", "random_success"} <= set(metrics["joint"])
+    assert metrics["label_agreement"] == 1.0, "re-executing the stored interactions reproduces their labels"
+    pulls = json.loads((Path(ecfg.out_dir) / "pulls.json").read_text())
+    assert sum(q["kind"] == "top" for q in pulls) == 10 and all(q["link"] >= 0 for q in pulls if q["kind"] == "top")
     assert (Path(ecfg.out_dir) / "heatmap_000.png").is_file()
 
 
