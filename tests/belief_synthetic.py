@@ -92,7 +92,7 @@ class FakePredictor:
         self.axis_world = np.array([np.sin(a), 0.0, np.cos(a)])
         self.origin_world = DOOR_HINGE.origin + [0.0, 0.05, 0.0]
 
-    def predict(self, images, n_samples: int, rng: np.random.Generator) -> list[list[dict]]:
+    def predict(self, images, n_samples: int, rng: np.random.Generator, depth=None) -> list[list[dict]]:
         out = []
         for v, frame in enumerate(self.frames):
             rot, trans = frame.extrinsics[:3, :3], frame.extrinsics[:3, 3]

@@ -164,8 +164,8 @@ def test_masks_off_the_object_are_a_clear_error(frames):
     predictor = FakePredictor(frames)
     original = predictor.predict
 
-    def on_background(images, n_samples, rng):
-        out = original(images, n_samples, rng)
+    def on_background(images, n_samples, rng, depth=None):
+        out = original(images, n_samples, rng, depth)
         for v, view in enumerate(out):
             for det in view:
                 det["masks"] = (frames[v].entity_ids == 0)[None]  # sky only

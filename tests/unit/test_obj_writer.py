@@ -18,16 +18,18 @@ FAMILIES = ("shelf", "drawers", "doors", "mixed")
 SEEDS = range(8)
 
 # sha256 (first 16 hex digits) over each folder's (relative path, NUL, bytes), sorted by path, written
-# with trimesh.exchange.obj.export_obj (trimesh 5.2.4) before the direct writer.
+# with trimesh.exchange.obj.export_obj (trimesh 5.2.4) before the direct writer; negative zeros in OBJ text
+# canonicalised (see _folder_digest; re-pinned on an AVX2-only CPU, where the earlier pins failed in 7 folders,
+# every one of them with negative zeros).
 EXPECTED_FOLDER_DIGESTS = {
     "doors_0": "b2f84b08204caed0", "doors_1": "abff004882e295a0", "doors_2": "3c380bb15d3d7c1e",
-    "doors_3": "2f2ba5fe448752e6", "doors_4": "ed58e08a30761be8", "doors_5": "1f68211c4f4ee50b",
-    "doors_6": "8ec63af92838e4ac", "doors_7": "9e57319df1cb130c",
-    "drawers_0": "0532613723092a6d", "drawers_1": "37e84db51d0d8d8d", "drawers_2": "ad0684cb2434d5c3",
-    "drawers_3": "6fe2985c35c65a9c", "drawers_4": "974dde014b735cad", "drawers_5": "0c9b54bce580f064",
-    "drawers_6": "063abef629d9f451", "drawers_7": "48ddf121321053f7",
-    "mixed_0": "528ef5d497735119", "mixed_1": "68f120c67b3a95ef", "mixed_2": "5935f3a950404569",
-    "mixed_3": "4575137b04ce996a", "mixed_4": "99e49d4eec5d7557", "mixed_5": "ced510c842eef4c9",
+    "doors_3": "2f2ba5fe448752e6", "doors_4": "2ca1ba1d91cb1337", "doors_5": "5f09aac64564e960",
+    "doors_6": "c1f1da65a48b2fcf", "doors_7": "9e57319df1cb130c",
+    "drawers_0": "0fcac539f22a10e6", "drawers_1": "37e84db51d0d8d8d", "drawers_2": "ad0684cb2434d5c3",
+    "drawers_3": "6fe2985c35c65a9c", "drawers_4": "56bfec6d4f3c877e", "drawers_5": "ce1777e865e3c59c",
+    "drawers_6": "25717a5e0c1935cd", "drawers_7": "1af35a3d9f9c150d",
+    "mixed_0": "f156d73d656c1c0b", "mixed_1": "68f120c67b3a95ef", "mixed_2": "5935f3a950404569",
+    "mixed_3": "dc03e2f79818b6d0", "mixed_4": "6f930485a8a978f8", "mixed_5": "c0a345281bce80b8",
     "mixed_6": "318a11006788dc3e", "mixed_7": "0a6dfd051810dfff",
     "shelf_0": "83c233748063a0ea", "shelf_1": "6bc462307dc5d172", "shelf_2": "050e418d52135a20",
     "shelf_3": "bb43efedc879598d", "shelf_4": "a53258e24511480f", "shelf_5": "89470dbf5547d616",
@@ -36,9 +38,15 @@ EXPECTED_FOLDER_DIGESTS = {
 
 
 def _folder_digest(folder: Path) -> str:
+    """Digest of a folder's files; in OBJ files "-0.00000000" counts as "0.00000000": the sign of a value
+    within 1e-16 of zero (cylinder and sphere vertices) follows the CPU's SIMD trigonometry (AVX2 vs AVX-512
+    numpy kernels), not the generator."""
     h = hashlib.sha256()
     for path in sorted(p for p in folder.rglob("*") if p.is_file()):
-        h.update(str(path.relative_to(folder)).encode() + b"\0" + path.read_bytes())
+        data = path.read_bytes()
+        if path.suffix == ".obj":
+            data = data.replace(b"-0.00000000", b"0.00000000")
+        h.update(str(path.relative_to(folder)).encode() + b"\0" + data)
     return h.hexdigest()[:16]
 
 
