@@ -55,7 +55,7 @@ def candidate_link_names(world: CabinetWorld, frame: Frame, belief) -> list[str]
     for seg in belief.segments:
         hit = [names.get(int(i)) for i in ids[rows[seg & inside], cols[seg & inside]]]
         hit = [h for h in hit if h is not None]
-        out.append(max(set(hit), key=hit.count) if hit else root)
+        out.append(max(sorted(set(hit)), key=hit.count) if hit else root)  # sorted: ties never hash-ordered
     return out
 
 
