@@ -31,10 +31,36 @@ class Joint(NamedTuple):
 
 def rotation(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """(..., 3, 3) rotations by ``angle`` (...,) radians about the unit ``axis`` (3,) (Rodrigues)."""
-    x, y, z = axis
-    k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    k, kk = _skew(axis)
     angle = np.asarray(angle, dtype=np.float64)[..., None, None]
-    return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
+    return _EYE + np.sin(angle) * k + (1.0 - np.cos(angle)) * kk
+
+
+_EYE = np.eye(3)
+_SKEWS: dict = {}
+"""Memo of ``_skew`` by the axis' bytes (the planner rotates about a few dozen hypothesised axes ~10^5 times)."""
+
+
+def _skew(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(K, K @ K) of the unit ``axis`` (3,): K x = axis x x."""
+    axis = np.asarray(axis, np.float64)
+    key = axis.tobytes()
+    got = _SKEWS.get(key)
+    if got is None:
+        x, y, z = axis
+        k = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+        got = (k, k @ k)
+        if len(_SKEWS) < 4096:
+            _SKEWS[key] = got
+    return got
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of (..., 3) arrays with the same arithmetic (a1 b2 - a2 b1, ...) without its overhead."""
+    a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 def move(joint: Joint, dq: float, points: np.ndarray) -> np.ndarray:
@@ -79,7 +105,7 @@ def follow(joint: Joint, q: float, point: np.ndarray, targets: np.ndarray) -> np
         r0 = r0 - (r0 @ a) * a
         r1 = targets - joint.origin
         r1 = r1 - (r1 @ a)[:, None] * a
-        dq = np.arctan2(np.cross(r0, r1) @ a, r1 @ r0)
+        dq = np.arctan2(cross(r0, r1) @ a, r1 @ r0)
     else:
         return np.full(len(targets), float(q))
     return np.clip(q + dq, joint.lower, joint.upper)
@@ -163,10 +189,10 @@ def compliant_pull(joint: Joint, q: float, point: np.ndarray, target: np.ndarray
         drive = load @ joint.axis
         load = load - drive[:, None] * joint.axis
     else:
-        drive = np.einsum("ti,ti->t", force, np.cross(joint.axis, reached - joint.origin))
+        drive = np.einsum("ti,ti->t", force, cross(joint.axis, reached - joint.origin))
         if mass > 0 and centre is not None:
             com = move_along(joint, dq, np.asarray(centre, np.float64))
-            drive = drive + mass * np.cross(joint.axis, com - joint.origin) @ GRAVITY_VECTOR
+            drive = drive + mass * cross(joint.axis, com - joint.origin) @ GRAVITY_VECTOR
     drive = np.sign(end - q) * drive - hold - friction * np.linalg.norm(load, axis=1)
     stuck = np.flatnonzero(drive <= 0.0)
     if not len(stuck):
