@@ -17,25 +17,27 @@ case "$what" in
     python -m pipeline.render object=mixed num_objects=16 configs=1 views=2 num_shards=1 out_dir=$D/render/repro_train
     python -m pipeline.render object=mixed object.seed=100000 seed=1 num_objects=8 configs=1 views=2 num_shards=1 out_dir=$D/render/repro_heldout
     for r in a b; do
-      python -m pipeline.train_detector dataset=$D/render/repro_train out_dir=$D/detector/repro_$r train.steps=$steps progress=false
-      ck=$(printf "%s/detector/repro_%s/checkpoints/step_%07d.pt" "$D" "$r" "$steps")
-      python -m pipeline.eval_detector checkpoint=$ck dataset=$D/render/repro_heldout out_dir=$D/detector/repro_$r/eval real_assets=[] progress=false
+      python -m pipeline.train_detector dataset=$D/render/repro_train out_dir=$root/repro_$r train.steps=$steps progress=false
+      ck=$(printf "%s/repro_%s/checkpoints/step_%07d.pt" "$root" "$r" "$steps")
+      python -m pipeline.eval_detector checkpoint=$ck dataset=$D/render/repro_heldout out_dir=$root/repro_$r/eval real_assets=[] progress=false
     done ;;
   affordance)
     for r in a b; do
-      python -m pipeline.train_affordance out_dir=$D/affordance_model/repro_$r train.steps=$steps progress=false
-      ck=$(printf "%s/affordance_model/repro_%s/checkpoints/step_%07d.pt" "$D" "$r" "$steps")
-      python -m pipeline.eval_affordance checkpoint=$ck out_dir=$D/affordance_model/repro_$r/eval progress=false
+      python -m pipeline.train_affordance out_dir=$root/repro_$r train.steps=$steps progress=false
+      ck=$(printf "%s/repro_%s/checkpoints/step_%07d.pt" "$root" "$r" "$steps")
+      python -m pipeline.eval_affordance checkpoint=$ck out_dir=$root/repro_$r/eval progress=false
     done ;;
 esac
 python - "$root" <<'PY'
 import json, sys
 from pathlib import Path
+
+import torch
+
 root = Path(sys.argv[1])
 a, b = (json.loads((root / f"repro_{r}" / "eval" / "metrics.json").read_text()) for r in "ab")
 drop = {"checkpoint", "dataset", "out_dir"}
 same = {k: a[k] == b[k] for k in a if k not in drop}
-import torch
 ck = [sorted((root / f"repro_{r}" / "checkpoints").glob("step_*.pt"))[-1] for r in "ab"]
 wa, wb = (torch.load(c, map_location="cpu", weights_only=False)["model"] for c in ck)
 weights = all(torch.equal(wa[n], wb[n]) for n in wa) and wa.keys() == wb.keys()

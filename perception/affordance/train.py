@@ -97,8 +97,8 @@ class InteractionDataset:
         and the background's to ``background_weight`` (a frame's loss is a weighted sum of three means)."""
         h, w = self.mask.shape[1:]
         target = torch.zeros(2, h, w)
-        off = torch.from_numpy(np.logical_not(self.movable[i])).float()
         if background_weight is None:
+            off = torch.from_numpy(np.logical_not(self.movable[i])).float()
             weight = off.expand(2, h, w).clone() * negative_weight
         else:
             fixed = torch.from_numpy((self.mask[i] >= 0) & np.logical_not(self.movable[i])).float()

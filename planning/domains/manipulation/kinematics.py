@@ -29,16 +29,16 @@ class Joint(NamedTuple):
     upper: float
 
 
+_EYE = np.eye(3)
+_SKEWS: dict = {}
+"""Memo of ``_skew`` by the axis' bytes (the planner rotates about a few dozen hypothesised axes ~10^5 times)."""
+
+
 def rotation(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """(..., 3, 3) rotations by ``angle`` (...,) radians about the unit ``axis`` (3,) (Rodrigues)."""
     k, kk = _skew(axis)
     angle = np.asarray(angle, dtype=np.float64)[..., None, None]
     return _EYE + np.sin(angle) * k + (1.0 - np.cos(angle)) * kk
-
-
-_EYE = np.eye(3)
-_SKEWS: dict = {}
-"""Memo of ``_skew`` by the axis' bytes (the planner rotates about a few dozen hypothesised axes ~10^5 times)."""
 
 
 def _skew(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
