@@ -7,7 +7,7 @@ defaults:
   - paths: default
   - hydra: default
   - object: mixed
-  - camera: head
+  - camera: detector
   - _self_
 
 object:

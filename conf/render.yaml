@@ -8,7 +8,7 @@ defaults:
   - paths: default
   - hydra: default
   - object: mixed
-  - camera: head
+  - camera: detector
   - override hydra/launcher: joblib
 
 shard: null  # null: every shard in this process; -m shard=0,1 runs them in parallel (joblib)

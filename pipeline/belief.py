@@ -16,6 +16,7 @@ import dataclasses
 import json
 import logging
 import time
+import weakref
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +32,7 @@ from pipeline.render import CameraSchema, ObjectSchema, SceneSchema
 from pipeline.train_detector import NoiseSchema, RefineSchema, refine_config
 from perception.belief.config import BeliefConfig, BeliefError
 from perception.detector.config import NoiseConfig
-from perception.world.camera import CameraConfig
+from perception.world.camera import CameraConfig, HeadCamera
 from perception.world.scene import SceneConfig
 
 log = logging.getLogger(__name__)
@@ -109,13 +110,14 @@ class BeliefRunner:
     """Loads the detector once, then observes objects and builds their beliefs (one SAPIEN world at a time)."""
 
     def __init__(self, cfg):
-        from perception.detector.checkpoint import load_checkpoint, load_detector
+        from perception.detector.checkpoint import load_checkpoint, load_detector, training_camera
 
         torch.set_num_threads(int(cfg.num_threads))
         self.cfg = cfg
         self.checkpoint = resolve_checkpoint(cfg.checkpoint)
         self.model = load_detector(self.checkpoint, device=cfg.device)
-        self.step = int(load_checkpoint(self.checkpoint, device="cpu")["step"])
+        ckpt = load_checkpoint(self.checkpoint, device="cpu")
+        self.step = int(ckpt["step"])
         self.config, self.noise = belief_config(cfg), noise_config(cfg)
         self.camera_config = dataclass_with_tuples(CameraConfig, OmegaConf.to_container(cfg.camera, resolve=True))
         size = self.model.config.image_size
@@ -123,6 +125,7 @@ class BeliefRunner:
             raise BeliefError(f"camera.width/height={self.camera_config.width}x{self.camera_config.height} but the "
                               f"detector {self.checkpoint} expects {size}x{size} images; set camera.width={size} "
                               f"camera.height={size}")
+        check_camera(training_camera(ckpt), self.camera_config, self.checkpoint)
 
     def world_and_views(self, object_seed: int):
         """(world, frames, streams) of the closed object of ``object_seed`` (or the configured real folder)."""
@@ -158,6 +161,15 @@ class BeliefRunner:
                 "checkpoint": str(self.checkpoint), "checkpoint_step": self.step}
 
 
+def check_camera(trained: dict | None, camera: CameraConfig, checkpoint) -> None:
+    """``BeliefError`` unless ``camera`` has the field of view of the camera the detector was trained with
+    (``trained``: the checkpoint's record; None for old checkpoints, which are not checked)."""
+    if trained is not None and abs(float(trained["fovy_deg"]) - camera.fovy_deg) > 1e-6:
+        raise BeliefError(f"camera.fovy_deg={camera.fovy_deg} but the detector {checkpoint} was trained on "
+                          f"{trained['fovy_deg']} degree views; use camera=detector or camera.fovy_deg="
+                          f"{trained['fovy_deg']}")
+
+
 def detector_belief_builder(c: dict):
     """The plan stage's detector belief: ``builder(world, camera, rng) -> KinematicBelief``.
 
@@ -170,7 +182,7 @@ def detector_belief_builder(c: dict):
     """
     from perception.belief.build import belief_from_observation, detect_links
     from perception.belief.observe import capture_views
-    from perception.detector.checkpoint import load_detector
+    from perception.detector.checkpoint import load_checkpoint, load_detector, training_camera
     from perception.detector.predict import Predictor
 
     if not c.get("detector_checkpoint"):
@@ -185,10 +197,22 @@ def detector_belief_builder(c: dict):
     noise = NoiseConfig(**(dataclasses.asdict(NoiseConfig()) | dict(c.get("noise") or {})))
     views = int(c.get("belief_views") or BeliefStageSchema.views)
     refine = refine_config(c.get("refine"))
+    trained = training_camera(load_checkpoint(checkpoint, device="cpu"))
+    extra = weakref.WeakKeyDictionary()  # world -> its second camera, made once per world
+
+    def belief_camera(world, camera):
+        """The execution camera where it is the detector's training camera (or that is unknown); otherwise a
+        second camera of the training camera's config, placed at the execution camera's pose."""
+        if trained is None or all(trained[k] == getattr(camera.config, k) for k in ("fovy_deg", "width", "height")):
+            return camera
+        if world not in extra:
+            extra[world] = HeadCamera(world.scene, dataclass_with_tuples(CameraConfig, trained), name="belief")
+        extra[world].set_pose(camera.camera.entity.get_pose())
+        return extra[world]
 
     def build(world, camera, rng: np.random.Generator):
         view_rng, noise_rng, particle_rng = rng.spawn(3)
-        frames = capture_views(world, camera, views, view_rng, keep_current=True)
+        frames = capture_views(world, belief_camera(world, camera), views, view_rng, keep_current=True)
         obs = detect_links(frames, Predictor(model, frames[0].intrinsics, noise, device, refine), config,
                            noise_rng)
         meta = {"source": "detector", "object": {"name": world.desc.name, "folder": str(world.desc.folder)},

@@ -21,7 +21,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 
 import pipeline  # noqa: F401
-from pipeline.hydra_setup import write_config
+from pipeline.hydra_setup import dataclass_with_tuples, write_config
 from pipeline.train_detector import ModelSchema, RefineSchema, model_config, refine_config
 
 
@@ -49,8 +49,12 @@ if not OmegaConf.has_resolver("dirname"):
     OmegaConf.register_new_resolver("dirname", lambda p: str(Path(str(p)).parent))
 
 
-def render_real(asset: Path, out_dir: Path, image_size: int, configs: int, views: int, seed: int) -> Path:
-    """Render one real folder through the render job (skipped when its shard is already complete)."""
+def render_real(asset: Path, out_dir: Path, image_size: int, configs: int, views: int, seed: int,
+                camera: dict | None = None) -> Path:
+    """Render one real folder through the render job (skipped when its shard is already complete).
+
+    camera: the ``CameraConfig`` fields of the detector's training data (its field of view is kept; the
+    size is ``image_size``); None: the default head camera."""
     from perception.dataset.render_job import RenderJob, render_shard
     from perception.dataset.shards import is_complete, update_manifest
     from perception.world.camera import CameraConfig
@@ -60,7 +64,7 @@ def render_real(asset: Path, out_dir: Path, image_size: int, configs: int, views
         raise FileNotFoundError(f"real asset {asset}: no mobility.urdf (set STRUG_ASSETS or real_assets=[])")
     job = RenderJob(num_objects=1, configs=configs, views=views, num_shards=1, seed=seed, generator=None,
                     folder=str(asset.resolve()), scene=SceneConfig(density=100.0),
-                    camera=CameraConfig(width=image_size, height=image_size))
+                    camera=dataclass_with_tuples(CameraConfig, (camera or {}) | {"width": image_size, "height": image_size}))
     update_manifest(out_dir, job.as_dict(), 1)
     if not is_complete(out_dir, 0):
         render_shard(job, 0, out_dir)
@@ -70,7 +74,7 @@ def render_real(asset: Path, out_dir: Path, image_size: int, configs: int, views
 
 def run(cfg) -> dict:
     """Evaluate on ``dataset`` and on each real asset; write ``out_dir/metrics.json``."""
-    from perception.detector.checkpoint import load_checkpoint, load_detector
+    from perception.detector.checkpoint import load_checkpoint, load_detector, training_camera
     from perception.detector.dataset import ShardDataset
     from perception.detector.evaluate import collect, head_only
     from perception.detector.metrics import opd_metrics
@@ -78,7 +82,8 @@ def run(cfg) -> dict:
     torch.set_num_threads(int(cfg.num_threads))
     expected = model_config(cfg) if cfg.model is not None else None
     model = load_detector(cfg.checkpoint, expected, cfg.device)
-    step = load_checkpoint(cfg.checkpoint, device="cpu")["step"]
+    ckpt = load_checkpoint(cfg.checkpoint, device="cpu")
+    step, camera = ckpt["step"], training_camera(ckpt)
     mc = model.config
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "eval_config.yaml")
@@ -94,8 +99,9 @@ def run(cfg) -> dict:
     results["heldout_head_only"] = opd_metrics(gts, head_only(preds))
     pooled_gt, pooled_pred, real = [], [], {}
     for asset in cfg.real_assets:
-        folder = render_real(Path(cfg.paths.assets_dir) / str(asset), Path(cfg.real_dir) / f"{asset}_{mc.image_size}px",
-                             mc.image_size, cfg.real_configs, cfg.real_views, cfg.real_seed)
+        fov = f"_fov{camera['fovy_deg']:g}" if camera else ""
+        folder = render_real(Path(cfg.paths.assets_dir) / str(asset), Path(cfg.real_dir) / f"{asset}_{mc.image_size}px{fov}",
+                             mc.image_size, cfg.real_configs, cfg.real_views, cfg.real_seed, camera)
         gts, preds = collect(model, dataset(folder), cfg.device, progress=cfg.progress, refine=refine)
         real[str(asset)] = opd_metrics(gts, preds)
         pooled_gt += gts

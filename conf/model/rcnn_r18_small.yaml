@@ -1,3 +1,4 @@
-# CPU-sized detector: ResNet-18 FPN (128 channels) from scratch at 128 px, slim box/mask/motion heads.
+# CPU-sized detector: ResNet-18 FPN (64 channels, GroupNorm in the backbone, FPN and mask head) from scratch at
+# 128 px, slim box/mask/motion heads, and an auxiliary per-pixel segmentation head during training.
 # Fields and defaults: perception.detector.config.DetectorConfig.
 name: rcnn_r18_small

@@ -79,3 +79,9 @@ def load_detector(path: str | Path, expected: DetectorConfig | None = None, devi
     model = PartDetector(DetectorConfig(**saved)).to(device)
     model.load_state_dict(ckpt["model"])
     return model.eval()
+
+
+def training_camera(ckpt: dict) -> dict | None:
+    """The render camera (``CameraConfig`` fields) of the dataset a checkpoint was trained on, or None for a
+    checkpoint written before cameras were recorded. Beliefs should view objects through the same camera."""
+    return ckpt.get("camera")

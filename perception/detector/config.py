@@ -30,11 +30,14 @@ class DetectorConfig:
     """Depth beyond this (the floor out to the far plane, metres) is clamped to it inside the model."""
     num_classes: int = 3
     """Part categories (drawer, door, lid), background excluded."""
-    fpn_channels: int = 128
-    """FPN width (torchvision's default is 256)."""
+    head_norm: bool = True
+    """Normalise (``norm``) the FPN's and the mask head's convolutions too, as from-scratch detectors do
+    (He et al. 2019, "Rethinking ImageNet Pre-training"); torchvision's default leaves them plain."""
+    fpn_channels: int = 64
+    """FPN width (torchvision's default is 256; 64 trains a step in 0.53 s vs 0.93 s at 128 on one core)."""
     box_head_dim: int = 256
     """Width of the box head's two fully connected layers (torchvision: 1024)."""
-    mask_head_channels: int = 128
+    mask_head_channels: int = 64
     """Channels of the mask head's four convolutions (torchvision: 256)."""
     anchor_scale: float = 8.0
     """Smallest anchor side at P2, pixels; P3..P6 double it."""
@@ -50,6 +53,13 @@ class DetectorConfig:
     """Width of the motion head's two fully connected layers."""
     motion_jitter: int = 2
     """Jittered copies of each ground-truth box the motion head also trains on (robust to detection boxes)."""
+    semantic_head: bool = True
+    """Train an auxiliary per-pixel segmentation head on the finest FPN level (background / body / part
+    categories, ``dataset.SEMANTIC_CLASSES``): dense supervision that teaches the from-scratch backbone part
+    features faster than the few sampled boxes per image do. Training only; detections do not use it."""
+    boundary_head: bool = True
+    """With ``semantic_head``: one more output that predicts link boundaries (pixels next to another link or
+    the background), the cue that separates adjacent drawers and doors."""
     axis_loss: str = "line"
     """line: 1 - cos^2, sign-free (a hinge's sign depends on its side, which an image barely shows; the belief
     stage orients axes to open toward the viewer); signed: 1 - cos."""
@@ -62,8 +72,8 @@ class DetectorConfig:
 class TrainConfig:
     """Optimisation of the detector (AdamW, linear warm-up then cosine decay)."""
 
-    steps: int = 2400
-    """Optimizer steps."""
+    steps: int = 4000
+    """Optimizer steps (4,000 took 47.8 min on one thread of this project's 2-core machine; step 3,750 at 44.7)."""
     batch_size: int = 4
     """Images per step."""
     lr: float = 6.0e-4
@@ -76,6 +86,8 @@ class TrainConfig:
     """Gradient norm clip (0 disables)."""
     motion_weight: float = 1.0
     """Weight of the motion-head losses against the Mask R-CNN losses."""
+    semantic_weight: float = 2.0
+    """Weight of the auxiliary segmentation loss (``DetectorConfig.semantic_head``)."""
     checkpoint_every: int = 250
     """Steps between checkpoints (the last step always writes one)."""
     log_every: int = 20
@@ -84,6 +96,9 @@ class TrainConfig:
     """Steps between TensorBoard sample-prediction images (0 disables)."""
     min_pixels: int = 16
     """Parts with fewer visible pixels are not targets."""
+    mirror: float = 0.0
+    """Probability that a training sample is mirrored left-right (``dataset.mirror``), drawn per sample from
+    ``default_rng([seed, step])`` so a resumed run mirrors the same samples."""
     seed: int = 0
     """Seeds weight init, batch order and the sampling inside Mask R-CNN."""
 

@@ -6,8 +6,11 @@ A dataset directory holds ``manifest.json`` and ``shards/shard_XXXXX/{frames.npz
 ``motion_type`` (N,) index into ``MOTION_TYPES``, ``axis`` (N, 3) unit, camera frame,
 ``origin`` (N, 3) camera frame, metres: the point of the joint axis line closest to the part's visible
 centroid (any point of the line is a valid origin; this one is canonical and near the part).
-Per image: ``intrinsics`` (3, 3) and ``diagonal``, the world-AABB diagonal of the object's visible points
-(metres; OPD's origin threshold is a fraction of it).
+Per image: ``intrinsics`` (3, 3), ``diagonal``, the world-AABB diagonal of the object's visible points
+(metres; OPD's origin threshold is a fraction of it), and ``semantic`` (H, W) int64, the per-pixel class
+of the auxiliary segmentation loss: 0 not the object, 1 the object's body, 2 + category index on every
+movable link's pixels (``SEMANTIC_CLASSES``; small parts included), and ``boundary`` (H, W) uint8, the
+pixels next to another link or the background (``link_boundary``).
 """
 from __future__ import annotations
 
@@ -20,6 +23,9 @@ import torch
 
 from perception.dataset.annotate import CATEGORIES
 from perception.detector.config import MOTION_TYPES
+
+SEMANTIC_CLASSES = ("background", "body", *CATEGORIES)
+"""Classes of the ``semantic`` target (``DetectorConfig.semantic_head``)."""
 
 _TYPE_INDEX = {"prismatic": 0, "revolute": 1, "continuous": 1, "fixed": 2}
 
@@ -109,8 +115,10 @@ class ShardDataset(torch.utils.data.Dataset):
             world = (pts - ext[:3, 3]) @ ext[:3, :3]  # camera -> world: R^T (p - t)
             diagonal = float(np.linalg.norm(world.max(0) - world.min(0)))
         boxes, labels, masks, types, axes, origins = [], [], [], [], [], []
+        semantic = (mask >= 0).astype(np.int64)
         for ann in frame["links"]:
             part = mask == ann["link_index"]
+            semantic[part] = 2 + CATEGORIES.index(ann["category"])
             if part.sum() < self.min_pixels:
                 continue
             r, c = np.nonzero(part)
@@ -132,10 +140,43 @@ class ShardDataset(torch.utils.data.Dataset):
             "origin": torch.tensor(np.array(origins, dtype=np.float32).reshape(-1, 3)),
             "intrinsics": torch.tensor(k, dtype=torch.float32),
             "diagonal": torch.tensor(diagonal, dtype=torch.float32),
+            "semantic": torch.from_numpy(semantic),
+            "boundary": torch.from_numpy(link_boundary(mask)),
         }
 
     def __getitem__(self, i: int) -> Sample:
         return Sample(self.image(i), self.target(i), int(self.frames[i]["image_id"]), self.frames[i]["object"])
+
+
+def link_boundary(mask: np.ndarray) -> np.ndarray:
+    """(H, W) uint8: 1 on pixels with a 4-neighbour of another link (or of the background), else 0."""
+    edge = np.zeros(mask.shape, dtype=bool)
+    vertical, horizontal = mask[1:] != mask[:-1], mask[:, 1:] != mask[:, :-1]
+    edge[1:] |= vertical
+    edge[:-1] |= vertical
+    edge[:, 1:] |= horizontal
+    edge[:, :-1] |= horizontal
+    return edge.astype(np.uint8)
+
+
+def mirror(image: torch.Tensor, target: dict) -> tuple[torch.Tensor, dict]:
+    """The left-right mirror image of a sample and its targets (a mirrored cabinet is still a cabinet).
+
+    Exact for a centred principal point (the world's cameras): pixel column ``u -> W - u`` is camera
+    ``x -> -x``, so axes and origins negate their x; boxes and masks flip; the intrinsics stay."""
+    k = target["intrinsics"]
+    width = image.shape[-1]
+    if abs(float(k[0, 2]) - width / 2) > 1e-3:
+        raise ValueError(f"mirror needs a centred principal point; cx={float(k[0, 2])} for width {width}")
+    boxes = target["boxes"].clone()
+    boxes[:, [0, 2]] = width - target["boxes"][:, [2, 0]]
+    sign = torch.tensor([-1.0, 1.0, 1.0])
+    out = target | {"boxes": boxes, "masks": target["masks"].flip(-1),
+                    "axis": target["axis"] * sign, "origin": target["origin"] * sign}
+    for key in ("semantic", "boundary"):
+        if key in target:
+            out[key] = target[key].flip(-1)
+    return image.flip(-1), out
 
 
 def collate(samples: list[Sample]) -> tuple[torch.Tensor, list[dict]]:

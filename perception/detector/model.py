@@ -40,7 +40,8 @@ def fpn_backbone(config: DetectorConfig) -> BackboneWithFPN:
         body.conv1 = nn.Conv2d(4, old.out_channels, old.kernel_size, old.stride, old.padding, bias=False)
     stage = body.inplanes // 8  # channels of layer1 (64 for BasicBlock ResNets, 256 for Bottleneck)
     return BackboneWithFPN(body, {f"layer{i}": str(i - 1) for i in range(1, 5)},
-                           [stage * 2 ** i for i in range(4)], config.fpn_channels)
+                           [stage * 2 ** i for i in range(4)], config.fpn_channels,
+                           norm_layer=_norm_layer(config.norm) if config.head_norm else None)
 
 
 def _norm_layer(kind: str):
@@ -49,6 +50,17 @@ def _norm_layer(kind: str):
     if kind == "batch":
         return nn.BatchNorm2d
     raise ValueError(f"model.norm={kind!r}: expected 'group' or 'batch'")
+
+
+class SemanticHead(nn.Module):
+    """Per-pixel class logits from the finest FPN level, upsampled to the input size."""
+
+    def __init__(self, channels: int, classes: int):
+        super().__init__()
+        self.net = nn.Sequential(nn.Conv2d(channels, channels, 3, padding=1), nn.ReLU(), nn.Conv2d(channels, classes, 1))
+
+    def forward(self, p2: torch.Tensor, size: tuple[int, int]) -> torch.Tensor:
+        return F.interpolate(self.net(p2), size=size, mode="bilinear", align_corners=False)
 
 
 class MotionHead(nn.Module):
@@ -121,6 +133,9 @@ class PartDetector(nn.Module):
         self.config = config
         if config.in_channels not in (3, 4):
             raise ValueError(f"model.in_channels={config.in_channels}: expected 3 (RGB) or 4 (RGB-D)")
+        if config.boundary_head and not config.semantic_head:
+            raise ValueError("model.boundary_head=true is an output of the segmentation head: set "
+                             "model.semantic_head=true too (or model.boundary_head=false)")
         if config.axis_loss not in ("line", "signed"):
             raise ValueError(f"model.axis_loss={config.axis_loss!r}: expected 'line' or 'signed'")
         backbone = fpn_backbone(config)
@@ -137,11 +152,15 @@ class PartDetector(nn.Module):
             rpn_post_nms_top_n_test=300,
             box_head=TwoMLPHead(c_fpn * 49, config.box_head_dim),
             box_predictor=FastRCNNPredictor(config.box_head_dim, config.num_classes + 1),
-            mask_head=MaskRCNNHeads(c_fpn, [config.mask_head_channels] * 4, 1),
+            mask_head=MaskRCNNHeads(c_fpn, [config.mask_head_channels] * 4, 1,
+                                    norm_layer=_norm_layer(config.norm) if config.head_norm else None),
             mask_predictor=MaskRCNNPredictor(config.mask_head_channels, config.mask_head_channels,
                                              config.num_classes + 1))
         self.motion_pool = MultiScaleRoIAlign(["0", "1", "2", "3"], output_size=7, sampling_ratio=2)
         self.motion_head = MotionHead(c_fpn * 49, config.motion_hidden)
+        # classes of dataset.SEMANTIC_CLASSES, plus one link-boundary logit with config.boundary_head
+        self.semantic = (SemanticHead(c_fpn, config.num_classes + 2 + int(config.boundary_head))
+                         if config.semantic_head else None)
 
     def check_images(self, images: torch.Tensor) -> None:
         """Raise ``ValueError`` unless ``images`` is (B, in_channels, image_size, image_size)."""
@@ -162,7 +181,8 @@ class PartDetector(nn.Module):
         proposals, rpn_losses = rcnn.rpn(image_list, features, targets_t)
         detections, roi_losses = rcnn.roi_heads(features, proposals, image_list.image_sizes, targets_t)
         if self.training:
-            return rpn_losses | roi_losses | self._motion_losses(features, image_list.image_sizes, targets_t)
+            losses = rpn_losses | roi_losses | self._motion_losses(features, image_list.image_sizes, targets_t)
+            return losses | self._dense_losses(features["0"], image_list.tensors.shape[-2:], targets_t)
         boxes = [d["boxes"] for d in detections]
         motion = self._motion(features, boxes, image_list.image_sizes)
         detections = rcnn.transform.postprocess(detections, image_list.image_sizes, sizes)
@@ -179,6 +199,22 @@ class PartDetector(nn.Module):
             return {"type_logits": torch.zeros(0, 3, device=dev), "axis": torch.zeros(0, 3, device=dev),
                     "origin_params": torch.zeros(0, 3, device=dev)}
         return self.motion_head(self.motion_pool(features, boxes, image_sizes))
+
+    def _dense_losses(self, p2: torch.Tensor, size, targets: list[dict]) -> dict[str, torch.Tensor]:
+        """The auxiliary per-pixel losses (``semantic_head``, ``boundary_head``); none without the head."""
+        if self.semantic is None:
+            return {}
+        if any("semantic" not in t for t in targets):
+            raise ValueError("model.semantic_head=true needs targets with a 'semantic' map (perception.detector."
+                             "dataset.ShardDataset makes them); set model.semantic_head=false otherwise")
+        target = torch.stack([t["semantic"] for t in targets])
+        logits = self.semantic(p2, size)[..., :target.shape[-2], :target.shape[-1]]
+        classes = self.config.num_classes + 2
+        out = {"loss_semantic": F.cross_entropy(logits[:, :classes], target)}
+        if self.config.boundary_head:
+            edge = torch.stack([t["boundary"] for t in targets]).float()
+            out["loss_boundary"] = F.binary_cross_entropy_with_logits(logits[:, classes], edge)
+        return out
 
     def _motion_losses(self, features, image_sizes, targets: list[dict]) -> dict[str, torch.Tensor]:
         copies = self.config.motion_jitter

@@ -23,7 +23,7 @@ from tqdm import tqdm
 from perception.detector.checkpoint import (CheckpointError, checkpoint_path, latest_checkpoint, load_checkpoint,
                                             save_atomic)
 from perception.detector.config import DetectorConfig, TrainConfig
-from perception.detector.dataset import ShardDataset, collate
+from perception.detector.dataset import ShardDataset, collate, mirror
 from perception.detector.model import PartDetector
 
 
@@ -41,6 +41,31 @@ def lr_factor(step: int, cfg: TrainConfig) -> float:
         return (step + 1) / cfg.warmup_steps
     t = (step - cfg.warmup_steps) / max(cfg.steps - cfg.warmup_steps, 1)
     return 0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * min(t, 1.0)))
+
+
+def batch_samples(data: ShardDataset, cfg: TrainConfig, step: int) -> list:
+    """The samples of ``step``, each mirrored with probability ``cfg.mirror`` (a pure function of the step)."""
+    samples = [data[int(i)] for i in batch_indices(cfg.seed, step, len(data), cfg.batch_size)]
+    if cfg.mirror <= 0:
+        return samples
+    flips = np.random.default_rng([cfg.seed, step]).random(len(samples)) < cfg.mirror
+    out = []
+    for sample, flip in zip(samples, flips):
+        if flip:
+            image, target = mirror(sample.image, sample.target)
+            sample = dataclasses.replace(sample, image=image, target=target)
+        out.append(sample)
+    return out
+
+
+MOTION_LOSSES = ("loss_motion_type", "loss_axis", "loss_origin")
+
+
+def loss_weight(name: str, cfg: TrainConfig) -> float:
+    """Weight of the loss term ``name`` in the training objective."""
+    if name in MOTION_LOSSES:
+        return cfg.motion_weight
+    return cfg.semantic_weight if name in ("loss_semantic", "loss_boundary") else 1.0
 
 
 def _to(device: str, targets: list[dict]) -> list[dict]:
@@ -95,10 +120,9 @@ def train_detector(dataset_dir: str | Path, out_dir: str | Path, model_cfg: Dete
         losses, t0, last = {}, time.perf_counter(), resume
         bar = tqdm(range(start, cfg.steps), initial=start, total=cfg.steps, desc="train detector", disable=not progress)
         for step in bar:
-            images, targets = collate([data[int(i)] for i in batch_indices(cfg.seed, step, len(data), cfg.batch_size)])
+            images, targets = collate(batch_samples(data, cfg, step))
             parts = model(images.to(device), _to(device, targets))
-            motion = {"loss_motion_type", "loss_axis", "loss_origin"}
-            loss = sum(v * (cfg.motion_weight if k in motion else 1.0) for k, v in parts.items())
+            loss = sum(v * loss_weight(k, cfg) for k, v in parts.items())
             if not torch.isfinite(loss):
                 raise FloatingPointError(f"step {step + 1}: loss is {loss.item()} ({ {k: v.item() for k, v in parts.items()} })")
             optimizer.zero_grad(set_to_none=True)
@@ -120,7 +144,8 @@ def train_detector(dataset_dir: str | Path, out_dir: str | Path, model_cfg: Dete
             if done % cfg.checkpoint_every == 0 or done == cfg.steps:
                 last = save_atomic({"model": model.state_dict(), "optimizer": optimizer.state_dict(),
                                     "scheduler": scheduler.state_dict(), "torch_rng": torch.get_rng_state(),
-                                    "step": done, "model_config": model_cfg.as_dict(), "identity": identity},
+                                    "step": done, "model_config": model_cfg.as_dict(), "identity": identity,
+                                    "camera": data.manifest["config"].get("camera")},
                                    checkpoint_path(out_dir, done))
         writer.close()
     seconds = time.perf_counter() - t0

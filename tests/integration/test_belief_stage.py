@@ -117,6 +117,17 @@ def test_missing_checkpoint_and_wrong_camera_size_are_clear_errors(checkpoint, t
         stage.run(compose("belief", f"checkpoint={checkpoint}", f"out_dir={tmp_path}", *SMALL[:-2]))
 
 
+def test_camera_other_than_the_training_camera_is_refused(checkpoint, tmp_path):
+    from perception.belief.config import BeliefError
+    from perception.detector.checkpoint import save_atomic
+    from pipeline import belief as stage
+
+    ckpt = torch.load(checkpoint, weights_only=False) | {"camera": {"fovy_deg": 60.0, "width": 64, "height": 64}}
+    other = save_atomic(ckpt, tmp_path / "fov60" / "checkpoints" / "step_0000000.pt")
+    with pytest.raises(BeliefError, match="camera.fovy_deg=40.0 but the detector .* trained on 60.0 degree views"):
+        stage.run(compose("belief", f"checkpoint={other}", f"out_dir={tmp_path}", *SMALL))
+
+
 def test_coverage_stage_writes_coverage_json(checkpoint, tmp_path):
     from pipeline import belief_coverage
 
@@ -154,3 +165,15 @@ def test_plan_stage_builder_keeps_the_camera_where_it_was(checkpoint, tmp_path):
     assert belief.num_particles == 8 and belief.extrinsics.shape == (2, 4, 4)
     assert np.allclose(belief.extrinsics[0], home) and np.allclose(camera.extrinsics(), home)
     assert belief.meta["source"] == "detector"
+    # A detector trained through the 40 degree camera views the object through such a camera (placed at the
+    # execution camera's pose), and leaves the execution camera as it was.
+    from perception.detector.checkpoint import save_atomic
+
+    zoomed = save_atomic(torch.load(checkpoint, weights_only=False) | {"camera": {"fovy_deg": 40.0, "width": 64, "height": 64}},
+                         tmp_path / "fov40" / "checkpoints" / "step_0000000.pt")
+    build = detector_belief_builder({"detector_checkpoint": str(zoomed), "num_particles": 8, "belief_views": 2,
+                                     "noise": {"score_threshold": 0.0}, "belief_config": {"n_samples": 2}})
+    belief = build(world, camera, np.random.default_rng(1))
+    focal = 32 / np.tan(np.deg2rad(40.0) / 2)
+    assert np.allclose(belief.intrinsics[:, 1, 1], focal, rtol=1e-4), belief.intrinsics[:, 1, 1]
+    assert np.allclose(belief.extrinsics[0], home) and np.allclose(camera.extrinsics(), home)

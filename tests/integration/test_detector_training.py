@@ -69,12 +69,38 @@ def test_loss_falls_on_a_fixed_batch(tiny_dataset):
     assert np.mean(losses[-2:]) < 0.7 * np.mean(losses[:2]), losses
 
 
+def test_semantic_target_labels_each_pixel_and_is_trained(tiny_dataset):
+    from perception.detector.dataset import SEMANTIC_CLASSES, ShardDataset, collate
+    from perception.detector.model import PartDetector
+
+    data = ShardDataset(tiny_dataset, 64, TINY.in_channels, min_pixels=4)
+    target = data[0].target
+    semantic, mask = target["semantic"].numpy(), data.mask[0]
+    assert ((semantic == 0) == (mask < 0)).all(), "background is exactly the pixels off the object"
+    drawer = SEMANTIC_CLASSES.index("drawer")
+    for part in target["masks"].numpy().astype(bool):
+        assert (semantic[part] == drawer).all()
+    assert (semantic == SEMANTIC_CLASSES.index("body")).any()
+    images, targets = collate([data[0], data[1]])
+    with torch.random.fork_rng():
+        torch.manual_seed(0)
+        losses = PartDetector(TINY).train()(images, targets)
+        assert losses["loss_semantic"].item() > 0 and losses["loss_boundary"].item() > 0
+        plain = PartDetector(dataclasses.replace(TINY, semantic_head=False, boundary_head=False)).train()(images, targets)
+        assert "loss_semantic" not in plain and "loss_boundary" not in plain
+    with pytest.raises(ValueError, match="boundary_head=true is an output of the segmentation head"):
+        PartDetector(dataclasses.replace(TINY, semantic_head=False))
+    bare = [{k: v for k, v in t.items() if k != "semantic"} for t in targets]
+    with pytest.raises(ValueError, match="needs targets with a 'semantic' map"):
+        PartDetector(TINY).train()(images, bare)
+
+
 def test_resume_continues_at_the_same_step_with_the_same_loss(tiny_dataset, tmp_path):
     from perception.detector.checkpoint import load_checkpoint
     from perception.detector.train import train_detector
 
     cfg = TrainConfig(steps=4, batch_size=2, checkpoint_every=2, warmup_steps=2, image_every=2, log_every=1,
-                      min_pixels=4, seed=3)
+                      min_pixels=4, seed=3, mirror=0.5)
     full = train_detector(tiny_dataset, tmp_path, TINY, cfg, progress=False)
     assert sorted(full["losses"]) == [1, 2, 3, 4]
     ckpt = load_checkpoint(tmp_path / "checkpoints" / "step_0000002.pt")

@@ -54,3 +54,46 @@ def test_checkpoint_that_is_not_one(tmp_path):
     torch.save({"weights": 1}, bad)
     with pytest.raises(CheckpointError, match="not a detector checkpoint"):
         load_checkpoint(bad)
+
+
+def test_mirror_negates_camera_x_and_is_its_own_inverse():
+    from perception.detector.dataset import mirror
+
+    k = torch.tensor([[110.0, 0, 64], [0, 110.0, 64], [0, 0, 1]])
+    image = torch.rand(4, 128, 128)
+    masks = torch.zeros(1, 128, 128, dtype=torch.uint8)
+    masks[0, 30:50, 10:40] = 1
+    target = {"boxes": torch.tensor([[10.0, 30, 40, 50]]), "masks": masks, "intrinsics": k,
+              "axis": torch.tensor([[0.6, 0.8, 0.0]]), "origin": torch.tensor([[0.2, -0.1, 1.5]])}
+    flipped_image, flipped = mirror(image, target)
+    assert torch.equal(flipped["boxes"], torch.tensor([[88.0, 30, 118, 50]]))
+    rows, cols = torch.nonzero(flipped["masks"][0], as_tuple=True)
+    assert (int(cols.min()), int(cols.max()) + 1) == (88, 118)
+    assert torch.allclose(flipped["axis"], torch.tensor([[-0.6, 0.8, 0.0]]))
+    assert torch.allclose(flipped["origin"], torch.tensor([[-0.2, -0.1, 1.5]]))
+    # the origin's pixel column mirrors with the image: u = fx x / z + cx -> W - u
+    u = lambda o: float(k[0, 0] * o[0, 0] / o[0, 2] + k[0, 2])  # noqa: E731
+    assert abs(u(flipped["origin"]) - (128 - u(target["origin"]))) < 1e-4
+    back_image, back = mirror(flipped_image, flipped)
+    assert torch.equal(back_image, image)
+    assert all(torch.equal(back[key], target[key]) for key in target)
+
+
+def test_mirror_refuses_an_off_centre_camera():
+    from perception.detector.dataset import mirror
+
+    k = torch.tensor([[110.0, 0, 60], [0, 110.0, 64], [0, 0, 1]])
+    target = {"boxes": torch.zeros(0, 4), "masks": torch.zeros(0, 128, 128), "intrinsics": k,
+              "axis": torch.zeros(0, 3), "origin": torch.zeros(0, 3)}
+    with pytest.raises(ValueError, match="centred principal point"):
+        mirror(torch.zeros(4, 128, 128), target)
+
+
+def test_link_boundary_marks_pixels_next_to_another_link():
+    import numpy as np
+
+    from perception.detector.dataset import link_boundary
+
+    mask = np.array([[-1, -1, 0, 0], [-1, 1, 1, 0], [-1, 1, 1, 0]])
+    assert link_boundary(mask).tolist() == [[0, 1, 1, 0], [1, 1, 1, 1], [1, 1, 1, 1]]
+    assert not link_boundary(np.zeros((3, 3), dtype=int)).any()
