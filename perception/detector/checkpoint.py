@@ -11,6 +11,11 @@ from perception.detector.config import DetectorConfig
 from perception.detector.model import PartDetector
 
 
+ADDED_FIELDS = {"head_norm": False, "semantic_head": False, "boundary_head": False}
+"""Model config fields added after the first checkpoints were written, with the values those checkpoints
+were trained with (a checkpoint that lacks a field gets this value, not today's default)."""
+
+
 class CheckpointError(ValueError):
     """A checkpoint that does not fit the requested model (the message names the differing fields)."""
 
@@ -64,6 +69,7 @@ def load_checkpoint(path: str | Path, expected: DetectorConfig | None = None, de
         raise CheckpointError(f"{path}: not a readable torch checkpoint ({type(e).__name__}: {e})") from e
     if not isinstance(ckpt, dict) or "model_config" not in ckpt or "model" not in ckpt:
         raise CheckpointError(f"{path}: not a detector checkpoint (no model_config / model entries)")
+    ckpt["model_config"] = ADDED_FIELDS | ckpt["model_config"]
     if expected is not None:
         check_model_config(ckpt["model_config"], expected, path)
     return ckpt

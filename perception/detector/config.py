@@ -34,7 +34,8 @@ class DetectorConfig:
     """Normalise (``norm``) the FPN's and the mask head's convolutions too, as from-scratch detectors do
     (He et al. 2019, "Rethinking ImageNet Pre-training"); torchvision's default leaves them plain."""
     fpn_channels: int = 64
-    """FPN width (torchvision's default is 256; 64 trains a step in 0.53 s vs 0.93 s at 128 on one core)."""
+    """FPN width (torchvision's default is 256). The default model trains a step in 0.57 s on one thread, 0.91 s
+    with 128 channels here and in the mask head (``benchmarks/detector_step.py``)."""
     box_head_dim: int = 256
     """Width of the box head's two fully connected layers (torchvision: 1024)."""
     mask_head_channels: int = 64
@@ -87,7 +88,8 @@ class TrainConfig:
     motion_weight: float = 1.0
     """Weight of the motion-head losses against the Mask R-CNN losses."""
     semantic_weight: float = 2.0
-    """Weight of the auxiliary segmentation loss (``DetectorConfig.semantic_head``)."""
+    """Weight of the auxiliary segmentation and boundary losses (``DetectorConfig.semantic_head``,
+    ``boundary_head``)."""
     checkpoint_every: int = 250
     """Steps between checkpoints (the last step always writes one)."""
     log_every: int = 20

@@ -97,3 +97,20 @@ def test_link_boundary_marks_pixels_next_to_another_link():
     mask = np.array([[-1, -1, 0, 0], [-1, 1, 1, 0], [-1, 1, 1, 0]])
     assert link_boundary(mask).tolist() == [[0, 1, 1, 0], [1, 1, 1, 1], [1, 1, 1, 1]]
     assert not link_boundary(np.zeros((3, 3), dtype=int)).any()
+
+
+def test_checkpoint_without_the_added_fields_loads_as_it_was_trained(tmp_path):
+    import dataclasses
+
+    from perception.detector.checkpoint import load_detector, save_atomic
+    from perception.detector.config import DetectorConfig
+    from perception.detector.model import PartDetector
+
+    old = DetectorConfig(image_size=64, fpn_channels=32, box_head_dim=64, mask_head_channels=32, motion_hidden=64,
+                         head_norm=False, semantic_head=False, boundary_head=False)
+    saved = {k: v for k, v in old.as_dict().items() if k not in ("head_norm", "semantic_head", "boundary_head")}
+    path = save_atomic({"model": PartDetector(old).state_dict(), "model_config": saved, "step": 1},
+                       tmp_path / "checkpoints" / "step_0000001.pt")
+    model = load_detector(path)
+    assert model.config == old and model.semantic is None
+    assert dataclasses.asdict(model.config)["head_norm"] is False
