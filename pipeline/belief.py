@@ -110,13 +110,13 @@ class BeliefRunner:
     """Loads the detector once, then observes objects and builds their beliefs (one SAPIEN world at a time)."""
 
     def __init__(self, cfg):
-        from perception.detector.checkpoint import load_checkpoint, load_detector, training_camera
+        from perception.detector.checkpoint import detector_from, load_checkpoint, training_camera
 
         torch.set_num_threads(int(cfg.num_threads))
         self.cfg = cfg
         self.checkpoint = resolve_checkpoint(cfg.checkpoint)
-        self.model = load_detector(self.checkpoint, device=cfg.device)
-        ckpt = load_checkpoint(self.checkpoint, device="cpu")
+        ckpt = load_checkpoint(self.checkpoint, device=cfg.device)
+        self.model = detector_from(ckpt, self.checkpoint, cfg.device)
         self.step = int(ckpt["step"])
         self.config, self.noise = belief_config(cfg), noise_config(cfg)
         self.camera_config = dataclass_with_tuples(CameraConfig, OmegaConf.to_container(cfg.camera, resolve=True))
@@ -182,14 +182,15 @@ def detector_belief_builder(c: dict):
     """
     from perception.belief.build import belief_from_observation, detect_links
     from perception.belief.observe import capture_views
-    from perception.detector.checkpoint import load_checkpoint, load_detector, training_camera
+    from perception.detector.checkpoint import detector_from, load_checkpoint, training_camera
     from perception.detector.predict import Predictor
 
     if not c.get("detector_checkpoint"):
         raise ValueError("belief=detector needs detector_checkpoint=<step_XXXXXXX.pt or a training run dir>")
     checkpoint = resolve_checkpoint(c["detector_checkpoint"])
     device = c.get("device", "cpu")
-    model = load_detector(checkpoint, device=device)
+    ckpt = load_checkpoint(checkpoint, device=device)
+    model = detector_from(ckpt, checkpoint, device)
     overrides = dict(c.get("belief_config") or {})
     if c.get("num_particles") is not None:
         overrides["num_particles"] = int(c["num_particles"])
@@ -197,7 +198,7 @@ def detector_belief_builder(c: dict):
     noise = NoiseConfig(**(dataclasses.asdict(NoiseConfig()) | dict(c.get("noise") or {})))
     views = int(c.get("belief_views") or BeliefStageSchema.views)
     refine = refine_config(c.get("refine"))
-    trained = training_camera(load_checkpoint(checkpoint, device="cpu"))
+    trained = training_camera(ckpt)
     extra = weakref.WeakKeyDictionary()  # world -> its second camera, made once per world
 
     def belief_camera(world, camera):

@@ -74,15 +74,15 @@ def render_real(asset: Path, out_dir: Path, image_size: int, configs: int, views
 
 def run(cfg) -> dict:
     """Evaluate on ``dataset`` and on each real asset; write ``out_dir/metrics.json``."""
-    from perception.detector.checkpoint import load_checkpoint, load_detector, training_camera
+    from perception.detector.checkpoint import detector_from, load_checkpoint, training_camera
     from perception.detector.dataset import ShardDataset
     from perception.detector.evaluate import collect, head_only
     from perception.detector.metrics import opd_metrics
 
     torch.set_num_threads(int(cfg.num_threads))
     expected = model_config(cfg) if cfg.model is not None else None
-    model = load_detector(cfg.checkpoint, expected, cfg.device)
-    ckpt = load_checkpoint(cfg.checkpoint, device="cpu")
+    ckpt = load_checkpoint(cfg.checkpoint, expected, cfg.device)
+    model = detector_from(ckpt, cfg.checkpoint, cfg.device)
     step, camera = ckpt["step"], training_camera(ckpt)
     mc = model.config
     out_dir = Path(cfg.out_dir)

@@ -77,7 +77,12 @@ def load_checkpoint(path: str | Path, expected: DetectorConfig | None = None, de
 
 def load_detector(path: str | Path, expected: DetectorConfig | None = None, device: str = "cpu") -> PartDetector:
     """A ``PartDetector`` in eval mode with the checkpoint's weights (and the checkpoint's config)."""
-    ckpt = load_checkpoint(path, expected, device)
+    return detector_from(load_checkpoint(path, expected, device), path, device)
+
+
+def detector_from(ckpt: dict, path: str | Path, device: str = "cpu") -> PartDetector:
+    """``load_detector`` of an already loaded checkpoint dict (``path`` names it in errors): callers that
+    also need the checkpoint's step or camera read the file once."""
     saved = ckpt["model_config"]
     known = set(DetectorConfig.__dataclass_fields__)
     if set(saved) - known:
