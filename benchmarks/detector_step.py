@@ -1,11 +1,12 @@
-"""Seconds per detector training step (forward + backward + AdamW) for model variants, one CPU thread.
+"""Seconds per detector training step (forward + backward + AdamW) for model variants.
 
-    python benchmarks/detector_step.py [--dataset data/render/det_heldout --steps 12 --batch-size 4]
+    python benchmarks/detector_step.py [--dataset data/render/det_heldout --steps 12 --batch-size 4 --threads 1]
 
 Variants, each from the same seed on the same batches of ``--dataset`` (a render-stage dataset at 128 px):
 ``reference`` is the previous default (FPN and mask head 128 channels, no GroupNorm in them, no
 segmentation head); ``default`` is ``DetectorConfig()``; ``default_no_aux`` drops the segmentation and
-boundary heads (their cost). The first 2 steps of each are not timed (allocator warm-up). Prints one JSON
+boundary heads (their cost); ``default_unfused`` steps the default model with the per-parameter AdamW the
+training used before (``fused=False``). The first 2 steps of each are not timed (allocator warm-up). Prints one JSON
 line: per variant the median and mean seconds per step and the ratio of the reference's median to it.
 """
 from __future__ import annotations
@@ -32,14 +33,18 @@ VARIANTS = {
                       boundary_head=False),
     "default": {},
     "default_no_aux": dict(semantic_head=False, boundary_head=False),
+    "default_unfused": {},
 }
+UNFUSED = {"reference", "default_unfused"}
+"""Variants stepped with the per-parameter AdamW (the reference is the old model with the old optimizer)."""
 
 
-def step_seconds(config: DetectorConfig, data: ShardDataset, cfg: TrainConfig, steps: int) -> list[float]:
+def step_seconds(config: DetectorConfig, data: ShardDataset, cfg: TrainConfig, steps: int,
+                 fused: bool = True) -> list[float]:
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(0)
         model = PartDetector(config).train()
-        optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr)
+        optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay, fused=fused)
         times = []
         for step in range(steps + 2):
             images, targets = collate(batch_samples(data, cfg, step))
@@ -59,16 +64,23 @@ def main() -> None:
     parser.add_argument("--dataset", default="data/render/det_heldout")
     parser.add_argument("--steps", type=int, default=12)
     parser.add_argument("--batch-size", type=int, default=4)
+    parser.add_argument("--threads", type=int, default=1, help="torch CPU threads")
+    parser.add_argument("--rounds", type=int, default=2,
+                        help="passes over the variants, interleaved (this host's speed drifts by ~10%% within minutes)")
     args = parser.parse_args()
-    torch.set_num_threads(1)
+    torch.set_num_threads(args.threads)
     cfg = dataclasses.replace(TrainConfig(), batch_size=args.batch_size)
     base = DetectorConfig()
     data = ShardDataset(args.dataset, base.image_size, base.in_channels, base.depth_scale, cfg.min_pixels)
-    out = {"dataset": args.dataset, "steps": args.steps, "batch_size": args.batch_size, "threads": 1, "variants": {}}
+    out = {"dataset": args.dataset, "steps": args.steps, "batch_size": args.batch_size, "threads": args.threads,
+           "rounds": args.rounds, "variants": {}}
+    times: dict[str, list[float]] = {name: [] for name in VARIANTS}
+    for _ in range(args.rounds):
+        for name, fields in VARIANTS.items():
+            times[name] += step_seconds(dataclasses.replace(base, **fields), data, cfg, args.steps, name not in UNFUSED)
     for name, fields in VARIANTS.items():
-        times = step_seconds(dataclasses.replace(base, **fields), data, cfg, args.steps)
-        out["variants"][name] = {"median_s": statistics.median(times), "mean_s": statistics.mean(times),
-                                 "config": fields}
+        out["variants"][name] = {"median_s": statistics.median(times[name]), "mean_s": statistics.mean(times[name]),
+                                 "config": fields, "fused_adamw": name not in UNFUSED}
     ref = out["variants"]["reference"]["median_s"]
     for v in out["variants"].values():
         v["speedup_vs_reference"] = ref / v["median_s"]

@@ -2,9 +2,11 @@
 
     python -m pipeline.eval_detector checkpoint=<ckpt> dataset=data/render/det_heldout
     python -m pipeline.eval_detector checkpoint=<ckpt> dataset=<dir> real_assets=[]   # skip the real assets
+    python -m pipeline.eval_detector checkpoint=<ckpt> 'dataset=[<dir>,<dir>,...]'  # several splits, pooled
 
 ``dataset`` should hold objects whose seeds were not used in training (render it with another
-``object.seed``). The real PartNet-Mobility assets in ``real_assets`` (under ``paths.assets_dir``) are
+``object.seed``); a list of datasets is scored split by split (``heldout_splits``) and pooled (``heldout``:
+one mAP over all their frames). The real PartNet-Mobility assets in ``real_assets`` (under ``paths.assets_dir``) are
 rendered by the world at the model's image size (cached and resumable under ``real_dir``), evaluated one by
 one and pooled. Axes and origins are refined on each frame's depth (``refine.*``, ``RefineConfig``;
 ``refine.enabled=false`` turns it off); ``*_head_only`` entries score the motion head's own outputs.
@@ -31,7 +33,7 @@ class EvalDetectorSchema:
     model: Optional[ModelSchema] = None
     refine: RefineSchema = dataclasses.field(default_factory=RefineSchema)
     checkpoint: str = MISSING
-    dataset: str = MISSING
+    dataset: Any = MISSING  # a render-stage directory, or a list of them (pooled)
     out_dir: str = MISSING
     real_assets: list = dataclasses.field(default_factory=lambda: ["40147", "41083", "24644"])
     real_dir: str = MISSING
@@ -92,11 +94,21 @@ def run(cfg) -> dict:
         return ShardDataset(path, mc.image_size, mc.in_channels, mc.depth_scale, cfg.min_pixels)
 
     refine = refine_config(cfg.refine)
-    results = {"checkpoint": str(cfg.checkpoint), "step": step, "model": mc.as_dict(), "dataset": str(cfg.dataset),
+    dataset_field = OmegaConf.to_container(cfg.dataset) if OmegaConf.is_list(cfg.dataset) else str(cfg.dataset)
+    results = {"checkpoint": str(cfg.checkpoint), "step": step, "model": mc.as_dict(), "dataset": dataset_field,
                "refine": dataclasses.asdict(refine)}
-    gts, preds = collect(model, dataset(cfg.dataset), cfg.device, progress=cfg.progress, refine=refine)
+    splits = list(cfg.dataset) if OmegaConf.is_list(cfg.dataset) else [cfg.dataset]
+    if not splits:
+        raise ValueError("dataset=[]: give a held-out render-stage directory (or a list of them)")
+    gts, preds, per_split = [], [], {}
+    for path in splits:
+        g, p = collect(model, dataset(path), cfg.device, progress=cfg.progress, refine=refine)
+        per_split[str(path)] = opd_metrics(g, p)
+        gts, preds = gts + g, preds + p
     results["heldout"] = opd_metrics(gts, preds)
     results["heldout_head_only"] = opd_metrics(gts, head_only(preds))
+    if len(splits) > 1:
+        results["heldout_splits"] = per_split
     pooled_gt, pooled_pred, real = [], [], {}
     for asset in cfg.real_assets:
         fov = f"_fov{camera['fovy_deg']:g}" if camera else ""
@@ -113,7 +125,10 @@ def run(cfg) -> dict:
     tmp.write_text(json.dumps(results, indent=1))
     os.replace(tmp, out_dir / "metrics.json")
     line = lambda m: " ".join(f"{k}={m[k]:.3f}" for k in ("PDet", "M", "MA", "MAO"))  # noqa: E731
-    print(f"held-out {cfg.dataset}: {line(results['heldout'])} (motion head alone: {line(results['heldout_head_only'])})")
+    for path, m in results.get("heldout_splits", {}).items():
+        print(f"held-out split {path}: {line(m)}")
+    print(f"held-out {', '.join(map(str, splits))}: {line(results['heldout'])} "
+          f"(motion head alone: {line(results['heldout_head_only'])})")
     if real:
         print(f"real assets (pooled): {line(results['real']['pooled'])}")
     print(f"wrote {out_dir / 'metrics.json'}")

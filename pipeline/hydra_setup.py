@@ -13,11 +13,18 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 
 
 def register_resolvers() -> None:
-    """Register ``${repo_root:}`` and ``${basename:path}`` (a path's last part, "none" if empty); idempotent."""
+    """Register ``${repo_root:}`` and ``${basename:path}`` (a path's last part, "none" if empty; a list of
+    paths gives their last parts joined by "+"); idempotent."""
     if not OmegaConf.has_resolver("repo_root"):
         OmegaConf.register_new_resolver("repo_root", lambda: str(REPO_ROOT))
     if not OmegaConf.has_resolver("basename"):
-        OmegaConf.register_new_resolver("basename", lambda p: Path(str(p)).name if p else "none")
+        OmegaConf.register_new_resolver("basename", _basename)
+
+
+def _basename(p) -> str:
+    if isinstance(p, (list, tuple)) or OmegaConf.is_list(p):
+        return "+".join(_basename(q) for q in p) if len(p) else "none"
+    return Path(str(p)).name if p else "none"
 
 
 def dataclass_with_tuples(cls: type, values: dict) -> Any:

@@ -45,7 +45,7 @@ class TrainDetectorSchema:
     dataset: str = MISSING
     out_dir: str = MISSING
     device: str = "cpu"
-    num_threads: int = 1
+    num_threads: int = 0
     progress: bool = True
 
 
@@ -68,7 +68,8 @@ def run(cfg) -> dict:
     """Train up to ``train.steps`` (resuming from ``out_dir``); returns the training summary."""
     from perception.detector.train import train_detector
 
-    torch.set_num_threads(int(cfg.num_threads))
+    if int(cfg.num_threads) > 0:
+        torch.set_num_threads(int(cfg.num_threads))
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "train_config.yaml")
     train_cfg = TrainConfig(**OmegaConf.to_container(cfg.train, resolve=True))

@@ -73,8 +73,9 @@ class DetectorConfig:
 class TrainConfig:
     """Optimisation of the detector (AdamW, linear warm-up then cosine decay)."""
 
-    steps: int = 4000
-    """Optimizer steps (4,000 took 47.8 min on one thread of this project's 2-core machine; step 3,750 at 44.7)."""
+    steps: int = 4500
+    """Optimizer steps, sized for 45 min on this project's 2-core machine with both threads and fused AdamW
+    (its hosts differ: one ran 3,000 steps in 36.9 min, a later one steps 1.5x faster; see docs/results.md)."""
     batch_size: int = 4
     """Images per step."""
     lr: float = 6.0e-4

@@ -160,8 +160,18 @@ def test_stages_train_then_eval_write_metrics(tiny_dataset, tmp_path):
             "progress=false"])
         assert ecfg.out_dir == str(tmp_path / "run" / "eval" / "step_0000001.pt_") + tiny_dataset.name
         result = eval_detector.run(ecfg)
+        # a list of splits: scored one by one and pooled (the same frames twice pool to the same mAP)
+        pcfg = compose(config_name="eval_detector", overrides=[
+            f"checkpoint={summary['checkpoint']}", f"dataset=[{tiny_dataset},{tiny_dataset}]", "real_assets=[]",
+            "min_pixels=4", "progress=false"])
+        assert pcfg.out_dir.endswith(f"step_0000001.pt_{tiny_dataset.name}+{tiny_dataset.name}")
+        pooled = eval_detector.run(pcfg)
     metrics = json.loads((Path(ecfg.out_dir) / "metrics.json").read_text())
     assert metrics["heldout"] == result["heldout"] and {"PDet", "M", "MA", "MAO"} <= set(metrics["heldout"])
+    assert "heldout_splits" not in metrics
+    assert pooled["heldout"]["parts"] == 2 * result["heldout"]["parts"]
+    assert pooled["heldout"]["PDet"] == pytest.approx(result["heldout"]["PDet"])
+    assert list(pooled["heldout_splits"].values())[0] == result["heldout"]
     assert (tmp_path / "run" / "train_config.yaml").is_file()
 
 
