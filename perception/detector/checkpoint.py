@@ -11,9 +11,10 @@ from perception.detector.config import DetectorConfig
 from perception.detector.model import PartDetector
 
 
-ADDED_FIELDS = {"head_norm": False, "semantic_head": False, "boundary_head": False}
+ADDED_FIELDS = {"head_norm": False, "semantic_head": False, "boundary_head": False, "nms_iou": 0.3}
 """Model config fields added after the first checkpoints were written, with the values those checkpoints
-were trained with (a checkpoint that lacks a field gets this value, not today's default)."""
+were trained with (a checkpoint that lacks a field gets this value, not today's default). ``nms_iou`` is
+inference only (training never reads it): such checkpoints run with today's value."""
 
 
 class CheckpointError(ValueError):
@@ -80,6 +81,13 @@ def load_detector(path: str | Path, expected: DetectorConfig | None = None, devi
     return detector_from(load_checkpoint(path, expected, device), path, device)
 
 
+def model_state(ckpt: dict, model: PartDetector) -> dict:
+    """The checkpoint's weights for ``model``; a checkpoint from before ``type_counts`` keeps the model's
+    (zeros: the motion head's types alone; in a training run, the training set's counts)."""
+    state = ckpt["model"]
+    return state if "type_counts" in state else state | {"type_counts": model.type_counts}
+
+
 def detector_from(ckpt: dict, path: str | Path, device: str = "cpu") -> PartDetector:
     """``load_detector`` of an already loaded checkpoint dict (``path`` names it in errors): callers that
     also need the checkpoint's step or camera read the file once."""
@@ -88,7 +96,7 @@ def detector_from(ckpt: dict, path: str | Path, device: str = "cpu") -> PartDete
     if set(saved) - known:
         raise CheckpointError(f"{path}: unknown model config fields {sorted(set(saved) - known)}")
     model = PartDetector(DetectorConfig(**saved)).to(device)
-    model.load_state_dict(ckpt["model"])
+    model.load_state_dict(model_state(ckpt, model))
     return model.eval()
 
 

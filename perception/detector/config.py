@@ -50,6 +50,10 @@ class DetectorConfig:
     """Maximum detections kept per image."""
     score_threshold: float = 0.05
     """Minimum class score of a detection."""
+    nms_iou: float = 0.3
+    """Box IoU above which the box head's per-class non-maximum suppression drops the lower-scoring detection
+    (inference only; torchvision's 0.5). Chosen on a tuning split never reported on (object seeds from
+    400000, ``python benchmarks/detector_nms.py``): PDet 0.828 at 0.5, 0.849 at 0.3, 0.25-0.4 within 0.003."""
     motion_hidden: int = 256
     """Width of the motion head's two fully connected layers."""
     motion_jitter: int = 2
@@ -75,7 +79,7 @@ class TrainConfig:
 
     steps: int = 4500
     """Optimizer steps, sized for 45 min on this project's 2-core machine with both threads and fused AdamW
-    (its hosts differ: one ran 3,000 steps in 36.9 min, a later one steps 1.5x faster; see docs/results.md)."""
+    (4,500 steps took 44.1 min there; hosts differ: another ran 3,000 steps in 36.9 min; see docs/results.md)."""
     batch_size: int = 4
     """Images per step."""
     lr: float = 6.0e-4

@@ -98,6 +98,15 @@ class ShardDataset(torch.utils.data.Dataset):
     def __len__(self) -> int:
         return len(self.frames)
 
+    def type_counts(self) -> torch.Tensor:
+        """(len(CATEGORIES) + 1, len(MOTION_TYPES)) counts of (category + 1, motion type) over the annotated
+        parts of every frame (row 0, the background, stays zero): ``PartDetector.type_counts``."""
+        counts = torch.zeros(len(CATEGORIES) + 1, len(MOTION_TYPES))
+        for frame in self.frames:
+            for ann in frame["links"]:
+                counts[CATEGORIES.index(ann["category"]) + 1, _TYPE_INDEX[ann["joint_type"]]] += 1
+        return counts
+
     def image(self, i: int) -> torch.Tensor:
         img = torch.from_numpy(self.rgb[i]).permute(2, 0, 1).float() / 255.0
         if self.in_channels == 4:

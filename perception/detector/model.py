@@ -1,7 +1,8 @@
 """Mask R-CNN (torchvision, from scratch) with OPD's per-part motion heads.
 
 For each part box the motion head predicts, from FPN features pooled in the box:
-- ``type_logits`` (3,): prismatic / revolute / fixed (``config.MOTION_TYPES``);
+- ``type_logits`` (3,): prismatic / revolute / fixed (``config.MOTION_TYPES``), at inference combined with
+  the training set's type frequencies of the detected category (``type_prior``);
 - ``axis`` (3,): unit joint axis, OpenCV camera frame;
 - ``origin_params`` (3,): (du, dv, log z), the joint origin's pixel offset from the box centre in box
   widths/heights and its log depth (metres); ``decode_origin`` turns them into a camera-frame point with
@@ -120,6 +121,17 @@ def _jitter(boxes: torch.Tensor, copies: int, size: int) -> torch.Tensor:
     return torch.cat([boxes, jittered])
 
 
+def type_prior(type_logits: torch.Tensor, labels: torch.Tensor, counts: torch.Tensor) -> torch.Tensor:
+    """The motion head's type logits (N, 3) plus log p(type | category) from the training set's (category + 1,
+    type) ``counts``, Laplace-smoothed (``(count + 1) / (row sum + 3)``): the category the box head predicts
+    also tells the type where the training data ties them (a drawer slides), and the head decides where it
+    does not (a sliding door among hinged ones). An all-zero row adds a constant: the softmax is unchanged."""
+    if len(labels) == 0:
+        return type_logits
+    rows = counts[labels] + 1.0
+    return type_logits + torch.log(rows / rows.sum(-1, keepdim=True))
+
+
 class PartDetector(nn.Module):
     """Mask R-CNN over (B, C, S, S) images in [0, 1] (depth channel in metres) plus the motion head.
 
@@ -148,6 +160,7 @@ class PartDetector(nn.Module):
             image_mean=list(IMAGE_MEAN[:c]), image_std=list(IMAGE_STD[:c]), rpn_anchor_generator=anchors,
             rpn_batch_size_per_image=config.rpn_batch_size, box_batch_size_per_image=config.box_batch_size,
             box_detections_per_img=config.detections_per_image, box_score_thresh=config.score_threshold,
+            box_nms_thresh=config.nms_iou,
             rpn_pre_nms_top_n_train=1000, rpn_post_nms_top_n_train=500, rpn_pre_nms_top_n_test=500,
             rpn_post_nms_top_n_test=300,
             box_head=TwoMLPHead(c_fpn * 49, config.box_head_dim),
@@ -161,6 +174,9 @@ class PartDetector(nn.Module):
         # classes of dataset.SEMANTIC_CLASSES, plus one link-boundary logit with config.boundary_head
         self.semantic = (SemanticHead(c_fpn, config.num_classes + 2 + int(config.boundary_head))
                          if config.semantic_head else None)
+        # (category + 1, motion type) counts of the training set's parts, set by training; all zeros (a
+        # checkpoint from before it) leaves the motion head's types as they are (``type_prior``)
+        self.register_buffer("type_counts", torch.zeros(config.num_classes + 1, len(MOTION_TYPES)))
 
     def check_images(self, images: torch.Tensor) -> None:
         """Raise ``ValueError`` unless ``images`` is (B, in_channels, image_size, image_size)."""
@@ -190,6 +206,7 @@ class PartDetector(nn.Module):
         for det, n in zip(detections, map(len, boxes)):
             for key, value in motion.items():
                 det[key] = value[start:start + n]
+            det["type_logits"] = type_prior(det["type_logits"], det["labels"], self.type_counts)
             start += n
         return detections
 

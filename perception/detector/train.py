@@ -21,7 +21,7 @@ from torchvision.utils import draw_segmentation_masks
 from tqdm import tqdm
 
 from perception.detector.checkpoint import (CheckpointError, checkpoint_path, latest_checkpoint, load_checkpoint,
-                                            save_atomic)
+                                            model_state, save_atomic)
 from perception.detector.config import DetectorConfig, TrainConfig
 from perception.detector.dataset import ShardDataset, collate, mirror
 from perception.detector.model import PartDetector
@@ -102,6 +102,7 @@ def train_detector(dataset_dir: str | Path, out_dir: str | Path, model_cfg: Dete
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(cfg.seed)
         model = PartDetector(model_cfg).to(device).train()
+        model.type_counts.copy_(data.type_counts())
         # fused: one kernel over all parameters (0.021 s vs 0.090 s per step on this machine's CPU, same update)
         optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay, fused=True)
         scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, lambda s: lr_factor(s, cfg))
@@ -112,7 +113,7 @@ def train_detector(dataset_dir: str | Path, out_dir: str | Path, model_cfg: Dete
             if ckpt["identity"] != identity:
                 raise CheckpointError(f"{resume}: written for another training config or dataset "
                                       f"({ckpt['identity']} vs {identity}); use another out_dir")
-            model.load_state_dict(ckpt["model"])
+            model.load_state_dict(model_state(ckpt, model))
             optimizer.load_state_dict(ckpt["optimizer"])
             scheduler.load_state_dict(ckpt["scheduler"])
             torch.set_rng_state(ckpt["torch_rng"])

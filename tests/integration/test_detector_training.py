@@ -105,6 +105,10 @@ def test_resume_continues_at_the_same_step_with_the_same_loss(tiny_dataset, tmp_
     assert sorted(full["losses"]) == [1, 2, 3, 4]
     ckpt = load_checkpoint(tmp_path / "checkpoints" / "step_0000002.pt")
     assert ckpt["step"] == 2 and ckpt["optimizer"]["state"], "optimizer state is saved"
+    from perception.detector.dataset import ShardDataset
+    counts = ckpt["model"]["type_counts"]  # the training set's (category + 1, motion type) counts
+    assert torch.equal(counts, ShardDataset(tiny_dataset, 64, TINY.in_channels).type_counts())
+    assert counts[1, 0] > 0 and counts.sum() == counts[1, 0], "drawers only, all prismatic"
     (tmp_path / "checkpoints" / "step_0000004.pt").unlink()  # as if killed after step 2's checkpoint
     resumed = train_detector(tiny_dataset, tmp_path, TINY, cfg, progress=False)
     assert sorted(resumed["losses"]) == [3, 4]

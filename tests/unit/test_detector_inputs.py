@@ -108,9 +108,35 @@ def test_checkpoint_without_the_added_fields_loads_as_it_was_trained(tmp_path):
 
     old = DetectorConfig(image_size=64, fpn_channels=32, box_head_dim=64, mask_head_channels=32, motion_hidden=64,
                          head_norm=False, semantic_head=False, boundary_head=False)
-    saved = {k: v for k, v in old.as_dict().items() if k not in ("head_norm", "semantic_head", "boundary_head")}
-    path = save_atomic({"model": PartDetector(old).state_dict(), "model_config": saved, "step": 1},
+    saved = {k: v for k, v in old.as_dict().items()
+             if k not in ("head_norm", "semantic_head", "boundary_head", "nms_iou")}
+    weights = {k: v for k, v in PartDetector(old).state_dict().items() if k != "type_counts"}
+    path = save_atomic({"model": weights, "model_config": saved, "step": 1},
                        tmp_path / "checkpoints" / "step_0000001.pt")
     model = load_detector(path)
     assert model.config == old and model.semantic is None
     assert dataclasses.asdict(model.config)["head_norm"] is False
+    assert not model.type_counts.any(), "no counts: the motion head's types alone"
+
+
+def test_the_nms_iou_reaches_the_box_head():
+    from perception.detector.config import DetectorConfig
+    from perception.detector.model import PartDetector
+
+    small = dict(image_size=64, fpn_channels=32, box_head_dim=64, mask_head_channels=32, motion_hidden=64)
+    assert PartDetector(DetectorConfig(**small)).rcnn.roi_heads.nms_thresh == 0.3
+    assert PartDetector(DetectorConfig(**small, nms_iou=0.5)).rcnn.roi_heads.nms_thresh == 0.5
+
+
+def test_type_prior_lets_the_category_decide_where_the_training_data_ties_them():
+    from perception.detector.model import type_prior
+
+    logits = torch.tensor([[0.0, 0.5, -2.0], [0.0, 0.5, -2.0]])  # the head leans revolute
+    labels = torch.tensor([1, 2])  # drawer, door
+    counts = torch.zeros(4, 3)
+    counts[1] = torch.tensor([500.0, 0.0, 0.0])  # every training drawer slid
+    counts[2] = torch.tensor([60.0, 40.0, 0.0])  # doors: more slid than hinged, too few to overrule the head
+    out = type_prior(logits, labels, counts)
+    assert out.argmax(-1).tolist() == [0, 1]
+    assert torch.allclose(torch.softmax(type_prior(logits, labels, torch.zeros(4, 3)), -1), torch.softmax(logits, -1))
+    assert type_prior(logits[:0], labels[:0], counts).shape == (0, 3)

@@ -1,0 +1,62 @@
+"""OPD metrics of a trained detector with and without the category's type prior (``model.type_prior``).
+
+    python benchmarks/detector_type_prior.py --checkpoint <run>/checkpoints/step_0004500.pt \
+        [--train-dataset data/render/det_train --datasets data/render/det_heldout,data/render/det_val,data/render/det_test]
+
+For a checkpoint trained before ``PartDetector.type_counts`` existed: the counts are taken from its training
+set (what training now stores in the checkpoint) and the held-out splits are scored pooled, as the eval stage
+pools a list, once with the motion head's types alone and once with the prior. Axes are refined on depth.
+Prints one JSON line.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import torch
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from perception.detector.checkpoint import load_detector  # noqa: E402
+from perception.detector.dataset import ShardDataset  # noqa: E402
+from perception.detector.evaluate import collect  # noqa: E402
+from perception.detector.metrics import opd_metrics  # noqa: E402
+
+SPLITS = "data/render/det_heldout,data/render/det_val,data/render/det_test"
+
+
+def pooled(model, splits: list[ShardDataset]) -> dict:
+    gts, preds = [], []
+    for data in splits:
+        g, p = collect(model, data, progress=False)
+        gts, preds = gts + g, preds + p
+    m = opd_metrics(gts, preds)
+    return {k: round(float(m[k]), 4) for k in ("PDet", "M", "MA", "MAO", "type_accuracy")}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--checkpoint", required=True)
+    ap.add_argument("--train-dataset", default="data/render/det_train")
+    ap.add_argument("--datasets", default=SPLITS, help="comma-separated held-out splits, pooled")
+    ap.add_argument("--threads", type=int, default=1, help="torch CPU threads")
+    args = ap.parse_args()
+    torch.set_num_threads(args.threads)
+    model = load_detector(args.checkpoint)
+    mc = model.config
+    load = lambda path: ShardDataset(path, mc.image_size, mc.in_channels, mc.depth_scale)  # noqa: E731
+    counts = load(args.train_dataset).type_counts()
+    splits = [load(path) for path in args.datasets.split(",")]
+    out = {"checkpoint": args.checkpoint, "train_dataset": args.train_dataset, "datasets": args.datasets,
+           "type_counts": counts.tolist(), "stored_counts": bool(model.type_counts.any())}
+    model.type_counts.zero_()
+    out["head_types"] = pooled(model, splits)
+    model.type_counts.copy_(counts)
+    out["with_prior"] = pooled(model, splits)
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
