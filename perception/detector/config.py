@@ -79,7 +79,7 @@ class TrainConfig:
 
     steps: int = 4500
     """Optimizer steps, sized for 45 min on this project's 2-core machine with both threads and fused AdamW
-    (4,500 steps took 44.1 min there; hosts differ: another ran 3,000 steps in 36.9 min; see docs/results.md)."""
+    (4,500 steps took 44.1 and 50.4 min in two runs on one host; another host ran 3,000 in 36.9; docs/results.md)."""
     batch_size: int = 4
     """Images per step."""
     lr: float = 6.0e-4
