@@ -21,18 +21,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from perception.detector.checkpoint import load_detector  # noqa: E402
 from perception.detector.dataset import ShardDataset  # noqa: E402
-from perception.detector.evaluate import collect  # noqa: E402
+from perception.detector.evaluate import collect_splits, pooled  # noqa: E402
 from perception.detector.metrics import opd_metrics  # noqa: E402
 
 SPLITS = "data/render/det_heldout,data/render/det_val,data/render/det_test"
 
 
-def pooled(model, splits: list[ShardDataset]) -> dict:
-    gts, preds = [], []
-    for data in splits:
-        g, p = collect(model, data, progress=False)
-        gts, preds = gts + g, preds + p
-    m = opd_metrics(gts, preds)
+def pooled_metrics(model, splits: list[ShardDataset]) -> dict:
+    m = opd_metrics(*pooled(collect_splits(model, splits, progress=False)))
     return {k: round(float(m[k]), 4) for k in ("PDet", "M", "MA", "MAO", "type_accuracy")}
 
 
@@ -52,9 +48,9 @@ def main() -> None:
     out = {"checkpoint": args.checkpoint, "train_dataset": args.train_dataset, "datasets": args.datasets,
            "type_counts": counts.tolist(), "stored_counts": bool(model.type_counts.any())}
     model.type_counts.zero_()
-    out["head_types"] = pooled(model, splits)
+    out["head_types"] = pooled_metrics(model, splits)
     model.type_counts.copy_(counts)
-    out["with_prior"] = pooled(model, splits)
+    out["with_prior"] = pooled_metrics(model, splits)
     print(json.dumps(out))
 
 

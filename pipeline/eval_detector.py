@@ -78,7 +78,7 @@ def run(cfg) -> dict:
     """Evaluate on ``dataset`` and on each real asset; write ``out_dir/metrics.json``."""
     from perception.detector.checkpoint import detector_from, load_checkpoint, training_camera
     from perception.detector.dataset import ShardDataset
-    from perception.detector.evaluate import collect, head_only
+    from perception.detector.evaluate import collect, collect_splits, head_only, pooled
     from perception.detector.metrics import opd_metrics
 
     torch.set_num_threads(int(cfg.num_threads))
@@ -100,11 +100,9 @@ def run(cfg) -> dict:
     splits = list(cfg.dataset) if OmegaConf.is_list(cfg.dataset) else [cfg.dataset]
     if not splits:
         raise ValueError("dataset=[]: give a held-out render-stage directory (or a list of them)")
-    gts, preds, per_split = [], [], {}
-    for path in splits:
-        g, p = collect(model, dataset(path), cfg.device, progress=cfg.progress, refine=refine)
-        per_split[str(path)] = opd_metrics(g, p)
-        gts, preds = gts + g, preds + p
+    collected = collect_splits(model, (dataset(path) for path in splits), cfg.device, cfg.progress, refine)
+    per_split = {str(path): opd_metrics(*c) for path, c in zip(splits, collected)}
+    gts, preds = pooled(collected)
     results["heldout"] = opd_metrics(gts, preds)
     results["heldout_head_only"] = opd_metrics(gts, head_only(preds))
     if len(splits) > 1:

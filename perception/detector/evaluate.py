@@ -1,6 +1,8 @@
 """Evaluate a detector on a render-stage dataset: OPD metrics (``metrics.opd_metrics``)."""
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 import torch
 from tqdm import tqdm
@@ -43,3 +45,15 @@ def collect(model: PartDetector, data: ShardDataset, device: str = "cpu", batch_
         preds += detect(model, torch.from_numpy(images), k, device, batch_size, depth, refine)
         gts += [ground_truth(data, i) for i in idx]
     return gts, preds
+
+
+def collect_splits(model: PartDetector, splits: Iterable[ShardDataset], device: str = "cpu", progress: bool = True,
+                   refine: RefineConfig = RefineConfig()) -> list[tuple[list[dict], list[dict]]]:
+    """``collect`` of each dataset in ``splits`` (a generator holds one split in memory at a time); ``pooled``
+    joins the results."""
+    return [collect(model, data, device, progress=progress, refine=refine) for data in splits]
+
+
+def pooled(per_split: list[tuple[list[dict], list[dict]]]) -> tuple[list[dict], list[dict]]:
+    """The ground truth and detections of several ``collect`` results as one set (one mAP over all frames)."""
+    return [g for gts, _ in per_split for g in gts], [p for _, preds in per_split for p in preds]
