@@ -10,21 +10,16 @@ Prints one JSON line.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 from pathlib import Path
 
-import torch
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from perception.detector.checkpoint import load_detector  # noqa: E402
+from benchmarks.detector_common import model_and_data, parser  # noqa: E402
 from perception.detector.dataset import ShardDataset  # noqa: E402
 from perception.detector.evaluate import collect_splits, pooled  # noqa: E402
 from perception.detector.metrics import opd_metrics  # noqa: E402
-
-SPLITS = "data/render/det_heldout,data/render/det_val,data/render/det_test"
 
 
 def pooled_metrics(model, splits: list[ShardDataset]) -> dict:
@@ -33,18 +28,13 @@ def pooled_metrics(model, splits: list[ShardDataset]) -> dict:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--checkpoint", required=True)
+    ap = parser(__doc__.splitlines()[0])
     ap.add_argument("--train-dataset", default="data/render/det_train")
-    ap.add_argument("--datasets", default=SPLITS, help="comma-separated held-out splits, pooled")
-    ap.add_argument("--threads", type=int, default=1, help="torch CPU threads")
     args = ap.parse_args()
-    torch.set_num_threads(args.threads)
-    model = load_detector(args.checkpoint)
+    model, splits = model_and_data(args)
     mc = model.config
     load = lambda path: ShardDataset(path, mc.image_size, mc.in_channels, mc.depth_scale)  # noqa: E731
     counts = load(args.train_dataset).type_counts()
-    splits = [load(path) for path in args.datasets.split(",")]
     out = {"checkpoint": args.checkpoint, "train_dataset": args.train_dataset, "datasets": args.datasets,
            "type_counts": counts.tolist(), "stored_counts": bool(model.type_counts.any())}
     model.type_counts.zero_()

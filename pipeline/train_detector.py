@@ -34,7 +34,8 @@ RefineSchema = schema_of(RefineConfig, "RefineSchema", __name__)
 def refine_config(node) -> RefineConfig:
     """The library ``RefineConfig`` of a composed ``refine`` node (a dict or DictConfig; None: defaults)."""
     values = {} if node is None else (node if isinstance(node, dict) else OmegaConf.to_container(node, resolve=True))
-    return RefineConfig(**(dataclasses.asdict(RefineConfig()) | dict(values)))
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in dict(values).items()}  # handle_offset
+    return RefineConfig(**(dataclasses.asdict(RefineConfig()) | values))
 
 
 @dataclasses.dataclass

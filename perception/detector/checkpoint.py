@@ -11,10 +11,11 @@ from perception.detector.config import DetectorConfig
 from perception.detector.model import PartDetector
 
 
-ADDED_FIELDS = {"head_norm": False, "semantic_head": False, "boundary_head": False, "nms_iou": 0.3}
+ADDED_FIELDS = {"head_norm": False, "semantic_head": False, "boundary_head": False, "nms_iou": 0.3,
+                "rpn_pre_nms_train": 1000, "roi_sampling_ratio": 2, "flip_tta": True}
 """Model config fields added after the first checkpoints were written, with the values those checkpoints
-were trained with (a checkpoint that lacks a field gets this value, not today's default). ``nms_iou`` is
-inference only (training never reads it): such checkpoints run with today's value."""
+were trained with (a checkpoint that lacks a field gets this value, not today's default). ``nms_iou`` and
+``flip_tta`` are inference only (training never reads them): such checkpoints run with today's values."""
 
 
 class CheckpointError(ValueError):

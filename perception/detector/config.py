@@ -46,6 +46,14 @@ class DetectorConfig:
     """Anchors sampled per image for the RPN loss."""
     box_batch_size: int = 64
     """Proposals sampled per image for the box/mask losses."""
+    rpn_pre_nms_train: int = 1000
+    """Top-scoring anchors per FPN level kept before the RPN's non-maximum suppression in training."""
+    roi_sampling_ratio: int = 1
+    """Bilinear samples per RoIAlign bin side in the box, mask and motion poolers (torchvision: 2). At 128 px
+    nearly every part pools from P2 with bins of 1-2 feature pixels, so one sample a bin loses little, and
+    torchvision's single-threaded CPU RoIAlign backward (16% of a step at 2) samples 4x fewer points: a step
+    1.16-1.22x faster (``benchmarks/detector_step.py``), pooled held-out PDet 0.830 at 4,500 steps against
+    0.828 at 2."""
     detections_per_image: int = 20
     """Maximum detections kept per image."""
     score_threshold: float = 0.05
@@ -54,6 +62,9 @@ class DetectorConfig:
     """Box IoU above which the box head's per-class non-maximum suppression drops the lower-scoring detection
     (inference only; torchvision's 0.5). Chosen on a tuning split never reported on (object seeds from
     400000, ``python benchmarks/detector_nms.py``): PDet 0.828 at 0.5, 0.849 at 0.3, 0.25-0.4 within 0.003."""
+    flip_tta: bool = True
+    """Inference only: also detect on the left-right mirrored image and fuse the two (``tta``; twice the
+    network's inference cost). On the tuning split (object seeds 400000+): PDet 0.858 -> 0.861, MA 0.787 -> 0.800."""
     motion_hidden: int = 256
     """Width of the motion head's two fully connected layers."""
     motion_jitter: int = 2
@@ -79,7 +90,8 @@ class TrainConfig:
 
     steps: int = 4500
     """Optimizer steps, sized for 45 min on this project's 2-core machine with both threads and fused AdamW
-    (4,500 steps took 44.1 and 50.4 min in two runs on one host; another host ran 3,000 in 36.9; docs/results.md)."""
+    (with ``roi_sampling_ratio=2`` 4,500 steps took 44.1 and 50.4 min in two runs on one host; at 1, 45.9 min on
+    a host whose steps were 1.3x slower, step 4,250 at 43.3 min; docs/results.md)."""
     batch_size: int = 4
     """Images per step."""
     lr: float = 6.0e-4

@@ -8,7 +8,8 @@ For each part box the motion head predicts, from FPN features pooled in the box:
   widths/heights and its log depth (metres); ``decode_origin`` turns them into a camera-frame point with
   the intrinsics. Predicting origins relative to the box, rather than as raw camera coordinates, makes the
   regression translation-equivariant, which an RGB network needs to locate hinges.
-During training the head sees the ground-truth boxes plus jittered copies; at inference, the detections.
+During training the head sees the ground-truth boxes plus jittered copies; at inference, the detections,
+with ``DetectorConfig.flip_tta`` fused with those of the mirrored image (``tta``) before the type prior.
 """
 from __future__ import annotations
 
@@ -25,6 +26,7 @@ from torchvision.models.detection.mask_rcnn import MaskRCNNHeads, MaskRCNNPredic
 from torchvision.ops import MultiScaleRoIAlign
 
 from perception.detector.config import MOTION_TYPES, DetectorConfig
+from perception.detector.tta import fuse, unmirror
 
 IMAGE_MEAN = (0.485, 0.456, 0.406, 0.5)
 IMAGE_STD = (0.229, 0.224, 0.225, 0.25)
@@ -43,6 +45,11 @@ def fpn_backbone(config: DetectorConfig) -> BackboneWithFPN:
     return BackboneWithFPN(body, {f"layer{i}": str(i - 1) for i in range(1, 5)},
                            [stage * 2 ** i for i in range(4)], config.fpn_channels,
                            norm_layer=_norm_layer(config.norm) if config.head_norm else None)
+
+
+def _pooler(size: int, config: DetectorConfig) -> MultiScaleRoIAlign:
+    """RoIAlign over FPN levels P2-P5 to ``size`` x ``size`` bins."""
+    return MultiScaleRoIAlign(["0", "1", "2", "3"], output_size=size, sampling_ratio=config.roi_sampling_ratio)
 
 
 def _norm_layer(kind: str):
@@ -161,15 +168,16 @@ class PartDetector(nn.Module):
             rpn_batch_size_per_image=config.rpn_batch_size, box_batch_size_per_image=config.box_batch_size,
             box_detections_per_img=config.detections_per_image, box_score_thresh=config.score_threshold,
             box_nms_thresh=config.nms_iou,
-            rpn_pre_nms_top_n_train=1000, rpn_post_nms_top_n_train=500, rpn_pre_nms_top_n_test=500,
+            rpn_pre_nms_top_n_train=config.rpn_pre_nms_train, rpn_post_nms_top_n_train=500, rpn_pre_nms_top_n_test=500,
             rpn_post_nms_top_n_test=300,
+            box_roi_pool=_pooler(7, config), mask_roi_pool=_pooler(14, config),
             box_head=TwoMLPHead(c_fpn * 49, config.box_head_dim),
             box_predictor=FastRCNNPredictor(config.box_head_dim, config.num_classes + 1),
             mask_head=MaskRCNNHeads(c_fpn, [config.mask_head_channels] * 4, 1,
                                     norm_layer=_norm_layer(config.norm) if config.head_norm else None),
             mask_predictor=MaskRCNNPredictor(config.mask_head_channels, config.mask_head_channels,
                                              config.num_classes + 1))
-        self.motion_pool = MultiScaleRoIAlign(["0", "1", "2", "3"], output_size=7, sampling_ratio=2)
+        self.motion_pool = _pooler(7, config)
         self.motion_head = MotionHead(c_fpn * 49, config.motion_hidden)
         # classes of dataset.SEMANTIC_CLASSES, plus one link-boundary logit with config.boundary_head
         self.semantic = (SemanticHead(c_fpn, config.num_classes + 2 + int(config.boundary_head))
@@ -185,7 +193,8 @@ class PartDetector(nn.Module):
             raise ValueError(f"images of shape {tuple(images.shape)}: expected (B, {c}, {s}, {s}) "
                              f"(model.image_size={s}, model.in_channels={c}); render at that size")
 
-    def forward(self, images: torch.Tensor, targets: list[dict] | None = None):
+    def forward(self, images: torch.Tensor, targets: list[dict] | None = None, mirrored: bool = False):
+        """Losses in training, detections in eval mode (``mirrored``: the mirror pass of ``flip_tta``)."""
         self.check_images(images)
         if self.config.in_channels == 4:
             far = self.config.max_depth * self.config.depth_scale
@@ -206,8 +215,14 @@ class PartDetector(nn.Module):
         for det, n in zip(detections, map(len, boxes)):
             for key, value in motion.items():
                 det[key] = value[start:start + n]
-            det["type_logits"] = type_prior(det["type_logits"], det["labels"], self.type_counts)
             start += n
+        if self.config.flip_tta and not mirrored:
+            width = images.shape[-1]
+            flipped = self(images.flip(-1), mirrored=True)
+            detections = [fuse(a, unmirror(b, width), self.config.detections_per_image) for a, b in zip(detections, flipped)]
+        if not mirrored:
+            for det in detections:
+                det["type_logits"] = type_prior(det["type_logits"], det["labels"], self.type_counts)
         return detections
 
     def _motion(self, features, boxes: list[torch.Tensor], image_sizes) -> dict[str, torch.Tensor]:

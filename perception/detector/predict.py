@@ -32,16 +32,22 @@ def detect(model: PartDetector, images: torch.Tensor, intrinsics: np.ndarray, de
            batch_size: int = 8, depth: np.ndarray | None = None, refine: RefineConfig = RefineConfig()) -> list[dict]:
     """Plain detections (``detections_to_numpy``) for (B, C, S, S) images; intrinsics (3, 3) or (B, 3, 3).
 
-    With ``depth`` (B, S, S) metres the axes and origins are refined on it (``refine.refine_detections``;
-    the head's own outputs stay as ``axis_head`` / ``origin_head``)."""
+    With ``depth`` (B, S, S) metres the axes and origins are refined on it and the RGB channels
+    (``refine.refine_detections``; the head's own outputs stay as ``axis_head`` / ``origin_head``)."""
     model.eval()
     k = np.broadcast_to(np.asarray(intrinsics), (len(images), 3, 3))
     out = []
     for s in range(0, len(images), batch_size):
         for j, det in enumerate(model(images[s:s + batch_size].to(device))):
             det = detections_to_numpy(det, k[s + j])
-            out.append(det if depth is None else refine_detections(det, depth[s + j], k[s + j], refine))
+            rgb = None if depth is None else _rgb(images[s + j])
+            out.append(det if depth is None else refine_detections(det, depth[s + j], k[s + j], refine, rgb))
     return out
+
+
+def _rgb(image: torch.Tensor) -> np.ndarray:
+    """(H, W, 3) float RGB in [0, 1] of a (C, H, W) model input."""
+    return image[:3].permute(1, 2, 0).cpu().numpy()
 
 
 def _rotate_small(axes: np.ndarray, std_deg: float, rng: np.random.Generator) -> np.ndarray:
@@ -90,7 +96,7 @@ class Predictor:
                 p = (1 - nz.class_epsilon) * p / p.sum(-1, keepdims=True) + nz.class_epsilon / p.shape[-1]
                 det["motion_type"] = np.array([rng.choice(len(q), p=q) for q in p], dtype=np.int64)
                 if depth is not None:
-                    det = refine_detections(det, depth[b], self.intrinsics, self.refine)
+                    det = refine_detections(det, depth[b], self.intrinsics, self.refine, _rgb(images[b]))
                 det["axis"] = _rotate_small(det["axis"], nz.axis_std_deg, rng)
                 det["origin"] = det["origin"] + rng.normal(0.0, nz.origin_std, size=det["origin"].shape)
                 out[b].append(det)

@@ -9,11 +9,21 @@ its sign): any of the three for a prismatic part (an open drawer's dominant plan
 in-plane edges for a revolute one (a panel never turns about its own normal). A revolute origin is moved
 to the nearer of the two rectangle edges parallel to the chosen axis (a hinge is an edge of its panel).
 
+Which in-plane edge a door turns about is what the head gets wrong most (a closed panel looks the same
+either way), but a handle tells: it stands off the panel by its free edge, away from the hinge. So where
+the mask has a handle (``RefineConfig.handle_*``: inside the rectangle, points 1-6 cm in front of the
+plane, or, optionally, pixels whose colour differs from the panel's) well off the rectangle's centre
+along one edge, a revolute part's hinge is the rectangle side on the other side of the centre, whatever
+the head says. On ground-truth masks of the tuning split (object seeds 400000+) the depth cue fires on 57
+of 144 visible doors and picks the right hinge edge on all 57 (``benchmarks/detector_handle_hinge.py``);
+on the detector's masks it raised that split's MA from 0.755 to 0.787.
+
 Every random draw (RANSAC's point triples) comes from a generator seeded by ``RefineConfig.seed`` and
 the detection's index, so refinement is a pure function of its inputs.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import cv2
@@ -41,17 +51,38 @@ class RefineConfig:
     """Mask pixels farther than this (metres) are not part points (mask leaking onto the floor/horizon)."""
     seed: int = 0
     """Seeds each detection's RANSAC generator (with the detection's index)."""
+    handle_hinge: bool = True
+    """Revolute parts: take the hinge side from a handle found in the depth (module docstring)."""
+    handle_offset: tuple[float, float] = (0.01, 0.06)
+    """Distances in front of the panel's plane, metres, of the points taken as a handle."""
+    handle_inside: float = 0.8
+    """Handle points must project inside the rectangle shrunk to this fraction: not its rim (an open door's edge
+    faces, a real panel's bevel). With the colour cue at 0.9 the rule misfired on the real assets' rims (8 of 21
+    right on their ground-truth masks); at 0.8 it was right on all 9 it fired on, and on 98 of 98 on the tuning
+    split."""
+    handle_color: float = 0.0
+    """Given the RGB, pixels inside the rectangle whose colour differs from the panel's median by more than this
+    (largest channel difference, colours in [0, 1]) are handle points too (a recessed pull is flush); 0: depth
+    only, the default: at 0.2 the cue fires on 98 instead of 57 of the tuning split's 144 ground-truth door
+    masks (right on all), but on the detector's masks it lowered the tuning split's MA (0.787 -> 0.781)."""
+    handle_min_points: int = 2
+    """Fewer handle points: no handle (the head decides)."""
+    handle_off_centre: float = 0.5
+    """The handle's centroid must lie this far from the rectangle's centre along an edge, in half-sizes
+    (a door's handle sits at 0.64-0.8, a centred one says nothing)."""
 
 
 @dataclass(frozen=True)
 class PartFrame:
     """A part's dominant plane: ``center`` (3,), unit ``normal`` and rectangle ``edges`` (2, 3), and the
-    rectangle's half-sizes along each edge (2,), metres, camera frame."""
+    rectangle's half-sizes along each edge (2,), metres, camera frame; ``handle`` (2,), the centroid of the
+    points standing off the plane toward the camera along each edge in half-sizes (None: none found)."""
 
     center: np.ndarray
     normal: np.ndarray
     edges: np.ndarray
     half_sizes: np.ndarray
+    handle: np.ndarray | None = None
 
 
 def _plane_inliers(points: np.ndarray, cfg: RefineConfig, rng: np.random.Generator) -> np.ndarray:
@@ -70,12 +101,16 @@ def _plane_inliers(points: np.ndarray, cfg: RefineConfig, rng: np.random.Generat
     return best if best is not None else np.ones(len(points), dtype=bool)
 
 
-def part_frame(points: np.ndarray, cfg: RefineConfig, rng: np.random.Generator) -> PartFrame | None:
-    """The dominant plane's frame of (N, 3) part points, or None with fewer than ``cfg.min_points``."""
-    points = points[np.isfinite(points).all(1) & (points[:, 2] > 0) & (points[:, 2] < cfg.max_depth)]
+def part_frame(points: np.ndarray, cfg: RefineConfig, rng: np.random.Generator,
+               colors: np.ndarray | None = None) -> PartFrame | None:
+    """The dominant plane's frame of (N, 3) part points (with their (N, 3) RGB ``colors`` in [0, 1], if
+    given, for the handle), or None with fewer than ``cfg.min_points``."""
+    valid = np.isfinite(points).all(1) & (points[:, 2] > 0) & (points[:, 2] < cfg.max_depth)
+    points, colors = points[valid], None if colors is None else colors[valid]
     if len(points) < cfg.min_points:
         return None
-    plane = points[_plane_inliers(points, cfg, rng)]
+    on_plane = _plane_inliers(points, cfg, rng)
+    plane = points[on_plane]
     if len(plane) < 3:
         return None
     mean = plane.mean(0)
@@ -87,29 +122,54 @@ def part_frame(points: np.ndarray, cfg: RefineConfig, rng: np.random.Generator) 
     e1 = np.cos(a) * u + np.sin(a) * v
     e2 = -np.sin(a) * u + np.cos(a) * v
     center = mean + cu * u + cv * v
-    return PartFrame(center, normal, np.stack([e1, e2]), np.array([w / 2, h / 2]))
+    edges, half = np.stack([e1, e2]), np.array([w / 2, h / 2])
+    frame = PartFrame(center, normal, edges, half)
+    return dataclasses.replace(frame, handle=_handle(points, colors, on_plane, frame, cfg))
 
 
-def refine_joint(motion_type: int, axis: np.ndarray, origin: np.ndarray, frame: PartFrame) -> tuple[np.ndarray, np.ndarray]:
+def _handle(points: np.ndarray, colors: np.ndarray | None, on_plane: np.ndarray, frame: PartFrame,
+            cfg: RefineConfig) -> np.ndarray | None:
+    """Centroid, in half-sizes along ``frame.edges``, of the handle points inside the rectangle: those
+    ``cfg.handle_offset`` in front of the plane, and those whose colour stands out from the panel's."""
+    toward = frame.normal if frame.normal @ frame.center < 0 else -frame.normal  # the camera is at the origin
+    rel = points - frame.center
+    ab = rel @ frame.edges.T / np.maximum(frame.half_sizes, 1e-6)
+    inside = (np.abs(ab) < cfg.handle_inside).all(1)
+    lo, hi = cfg.handle_offset
+    keep = inside & (rel @ toward > lo) & (rel @ toward < hi)
+    panel = inside & on_plane
+    if colors is not None and cfg.handle_color > 0 and panel.any():
+        keep |= inside & (np.abs(colors - np.median(colors[panel], axis=0)).max(1) > cfg.handle_color)
+    return ab[keep].mean(0) if keep.sum() >= cfg.handle_min_points else None
+
+
+def refine_joint(motion_type: int, axis: np.ndarray, origin: np.ndarray, frame: PartFrame,
+                 cfg: RefineConfig = RefineConfig()) -> tuple[np.ndarray, np.ndarray]:
     """(axis, origin) snapped to ``frame`` as the module docstring says; a fixed part is left as it is."""
     if motion_type not in (PRISMATIC, REVOLUTE):
         return axis, origin
     candidates = [frame.edges[0], frame.edges[1]] + ([frame.normal] if motion_type == PRISMATIC else [])
     cos = np.array([float(c @ axis) for c in candidates])
-    best = int(np.argmax(np.abs(cos)))
+    best, side = int(np.argmax(np.abs(cos))), None
+    handle = frame.handle if cfg.handle_hinge and motion_type == REVOLUTE else None
+    if handle is not None and np.abs(handle).max() >= cfg.handle_off_centre:
+        off = int(np.argmax(np.abs(handle)))  # the handle is off-centre along this edge...
+        best, side = 1 - off, -np.sign(handle[off])  # ...so the hinge runs along the other, on the far side
     new_axis = candidates[best] * (1.0 if cos[best] >= 0 else -1.0)
     if motion_type != REVOLUTE:
         return new_axis, origin
     other = 1 - best  # the in-plane edge perpendicular to the axis
     lines = [frame.center + s * frame.half_sizes[other] * frame.edges[other] for s in (1.0, -1.0)]
     dist = [np.linalg.norm((origin - p) - ((origin - p) @ new_axis) * new_axis) for p in lines]
-    p = lines[int(np.argmin(dist))]
+    p = lines[int(np.argmin(dist)) if side is None else int(side < 0)]
     return new_axis, p + ((origin - p) @ new_axis) * new_axis
 
 
-def refine_detections(det: dict, depth: np.ndarray, intrinsics: np.ndarray, cfg: RefineConfig = RefineConfig()) -> dict:
+def refine_detections(det: dict, depth: np.ndarray, intrinsics: np.ndarray, cfg: RefineConfig = RefineConfig(),
+                      rgb: np.ndarray | None = None) -> dict:
     """One image's plain detections (``predict.detections_to_numpy``) with refined ``axis`` / ``origin``;
-    the head's outputs are kept as ``axis_head`` / ``origin_head``."""
+    the head's outputs are kept as ``axis_head`` / ``origin_head``. ``rgb`` (H, W, 3) in [0, 1], if given,
+    adds the colour cue of the handle."""
     out = dict(det)
     out["axis_head"], out["origin_head"] = det["axis"], det["origin"]
     if not cfg.enabled or len(det["masks"]) == 0:
@@ -118,8 +178,9 @@ def refine_detections(det: dict, depth: np.ndarray, intrinsics: np.ndarray, cfg:
     for i, mask in enumerate(det["masks"]):
         rows, cols = np.nonzero(mask)
         points = back_project(depth, rows, cols, np.asarray(intrinsics))
-        frame = part_frame(points, cfg, np.random.default_rng([cfg.seed, i]))
+        colors = None if rgb is None else rgb[rows, cols]
+        frame = part_frame(points, cfg, np.random.default_rng([cfg.seed, i]), colors)
         if frame is not None:
-            axes[i], origins[i] = refine_joint(int(det["motion_type"][i]), axes[i], origins[i], frame)
+            axes[i], origins[i] = refine_joint(int(det["motion_type"][i]), axes[i], origins[i], frame, cfg)
     out["axis"], out["origin"] = axes, origins
     return out

@@ -107,9 +107,10 @@ def test_checkpoint_without_the_added_fields_loads_as_it_was_trained(tmp_path):
     from perception.detector.model import PartDetector
 
     old = DetectorConfig(image_size=64, fpn_channels=32, box_head_dim=64, mask_head_channels=32, motion_hidden=64,
-                         head_norm=False, semantic_head=False, boundary_head=False)
-    saved = {k: v for k, v in old.as_dict().items()
-             if k not in ("head_norm", "semantic_head", "boundary_head", "nms_iou")}
+                         head_norm=False, semantic_head=False, boundary_head=False, rpn_pre_nms_train=1000,
+                         roi_sampling_ratio=2)
+    added = ("head_norm", "semantic_head", "boundary_head", "nms_iou", "rpn_pre_nms_train", "roi_sampling_ratio")
+    saved = {k: v for k, v in old.as_dict().items() if k not in added}
     weights = {k: v for k, v in PartDetector(old).state_dict().items() if k != "type_counts"}
     path = save_atomic({"model": weights, "model_config": saved, "step": 1},
                        tmp_path / "checkpoints" / "step_0000001.pt")
@@ -128,6 +129,19 @@ def test_the_nms_iou_reaches_the_box_head():
     assert PartDetector(DetectorConfig(**small, nms_iou=0.5)).rcnn.roi_heads.nms_thresh == 0.5
 
 
+def test_the_roi_sampling_ratio_reaches_every_pooler_and_the_pre_nms_count_the_rpn():
+    from perception.detector.config import DetectorConfig
+    from perception.detector.model import PartDetector
+
+    small = dict(image_size=64, fpn_channels=32, box_head_dim=64, mask_head_channels=32, motion_hidden=64)
+    for ratio in (1, 2):
+        model = PartDetector(DetectorConfig(**small, roi_sampling_ratio=ratio, rpn_pre_nms_train=300))
+        heads = model.rcnn.roi_heads
+        assert {heads.box_roi_pool.sampling_ratio, heads.mask_roi_pool.sampling_ratio,
+                model.motion_pool.sampling_ratio} == {ratio}
+        assert model.rcnn.rpn._pre_nms_top_n["training"] == 300
+
+
 def test_type_prior_lets_the_category_decide_where_the_training_data_ties_them():
     from perception.detector.model import type_prior
 
@@ -140,3 +154,54 @@ def test_type_prior_lets_the_category_decide_where_the_training_data_ties_them()
     assert out.argmax(-1).tolist() == [0, 1]
     assert torch.allclose(torch.softmax(type_prior(logits, labels, torch.zeros(4, 3)), -1), torch.softmax(logits, -1))
     assert type_prior(logits[:0], labels[:0], counts).shape == (0, 3)
+
+
+def _detections(boxes, labels, scores, size=16):
+    n = len(boxes)
+    masks = torch.zeros(n, 1, size, size)
+    for i, (x0, y0, x1, y1) in enumerate(boxes):
+        masks[i, 0, y0:y1, x0:x1] = 0.9
+    axis = torch.tensor([[0.6, 0.8, 0.0]]).repeat(n, 1)
+    return {"boxes": torch.tensor(boxes, dtype=torch.float32), "labels": torch.tensor(labels),
+            "scores": torch.tensor(scores), "masks": masks, "type_logits": torch.zeros(n, 3),
+            "axis": axis, "origin_params": torch.tensor([[0.3, -0.1, 0.5]]).repeat(n, 1)}
+
+
+def test_mirror_tta_maps_the_mirror_back_and_fuses_agreeing_detections():
+    from perception.detector.tta import fuse, unmirror
+
+    plain = _detections([[2, 2, 8, 10], [10, 3, 15, 9]], [1, 2], [0.9, 0.6])
+    mirrored = plain | {"boxes": torch.tensor([[8.0, 2, 14, 10], [1, 3, 6, 9]]), "masks": plain["masks"].flip(-1),
+                        "axis": plain["axis"] * torch.tensor([-1.0, 1, 1]),
+                        "origin_params": plain["origin_params"] * torch.tensor([-1.0, 1, 1])}
+    back = unmirror(mirrored, 16)
+    for key in ("boxes", "masks", "axis", "origin_params"):
+        assert torch.allclose(back[key], plain[key])
+    fused = fuse(plain, back, keep=20)
+    assert torch.allclose(fused["scores"], plain["scores"]) and torch.allclose(fused["boxes"], plain["boxes"])
+    # a detection only one view finds keeps half its score; the other category's box never pairs with it
+    other = _detections([[2, 2, 8, 10]], [2], [0.8])
+    lonely = fuse(plain, other, keep=20)
+    assert sorted(lonely["scores"].tolist()) == pytest.approx(sorted([0.45, 0.3, 0.4]))
+    assert len(fuse(plain, other, keep=2)["scores"]) == 2
+
+
+def test_the_model_with_mirror_tta_returns_detections_of_the_plain_format():
+    import dataclasses
+
+    from perception.detector.config import DetectorConfig
+    from perception.detector.model import PartDetector
+
+    cfg = DetectorConfig(image_size=64, anchor_scale=4.0, fpn_channels=32, box_head_dim=64, mask_head_channels=32,
+                         motion_hidden=64, score_threshold=0.0)
+    with torch.random.fork_rng():
+        torch.manual_seed(0)
+        model = PartDetector(cfg).eval()
+        images = torch.rand(2, 4, 64, 64)
+    with torch.no_grad():
+        fused = model(images)
+        model.config = dataclasses.replace(cfg, flip_tta=False)
+        plain = model(images)
+    for a, b in zip(fused, plain):
+        assert set(a) == set(b) and len(a["scores"]) <= cfg.detections_per_image
+        assert a["masks"].shape[1:] == (1, 64, 64) and torch.allclose(a["axis"].norm(dim=-1), torch.ones(len(a["axis"])))

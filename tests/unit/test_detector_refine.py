@@ -75,6 +75,50 @@ def test_fixed_parts_and_disabled_refinement_keep_the_head_outputs():
     assert np.array_equal(out["axis"], det["axis"]) and np.array_equal(out["axis_head"], det["axis"])
 
 
+def handle_points(at, n=30, seed=2, standoff=0.035):
+    """A knob's points ``standoff`` m in front of the panel (toward the camera) at panel coordinates ``at``."""
+    rng = np.random.default_rng(seed)
+    uv = np.asarray(at) + rng.uniform(-0.01, 0.01, size=(n, 2))
+    toward = -NORMAL if NORMAL @ CENTER > 0 else NORMAL
+    return CENTER + uv[:, :1] * X + uv[:, 1:] * Y + standoff * toward
+
+
+@pytest.mark.parametrize("head_axis", [tilted(X, 25, NORMAL + Y), tilted(Y, 25, NORMAL + X)])
+def test_a_handle_by_the_right_edge_puts_the_hinge_on_the_left_edge_whatever_the_head_says(head_axis):
+    frame = part_frame(np.vstack([panel_points(), handle_points([0.14, 0.0])]), RefineConfig(), np.random.default_rng(0))
+    assert frame.handle is not None and abs(frame.handle[np.argmax(np.abs(frame.handle))]) > 0.6
+    head_origin = CENTER + 0.19 * X  # by the handle: the head's origin side is overruled too
+    axis, origin = refine_joint(REVOLUTE, head_axis, head_origin, frame)
+    assert axis_angle_deg(axis, Y) < 2.0
+    assert point_line_distance(origin, CENTER - 0.2 * X, Y) < 0.01
+    # without the handle rule the head's wrong edge (or side) stands
+    plain = RefineConfig(handle_hinge=False)
+    axis_plain, origin_plain = refine_joint(REVOLUTE, head_axis, head_origin, frame, plain)
+    assert axis_angle_deg(axis_plain, Y) > 80 or point_line_distance(origin_plain, CENTER - 0.2 * X, Y) > 0.1
+
+
+def test_a_centred_handle_or_one_on_the_rim_leaves_the_hinge_to_the_head():
+    head_axis = tilted(X, 25, NORMAL + Y)
+    for at in ([0.02, 0.01], [0.195, 0.0]):  # the middle of the panel; its outermost 2.5% (not inside 0.8)
+        frame = part_frame(np.vstack([panel_points(), handle_points(at)]), RefineConfig(), np.random.default_rng(0))
+        axis, _ = refine_joint(REVOLUTE, head_axis, CENTER, frame)
+        assert axis_angle_deg(axis, X) < 2.0
+
+
+def test_a_flush_handle_is_found_by_its_colour_and_prismatic_parts_ignore_handles():
+    pts = np.vstack([panel_points(), handle_points([0.0, 0.11], standoff=0.0)])  # by the top edge, flush
+    colors = np.vstack([np.full((400, 3), 0.7), np.full((30, 3), 0.2)])
+    colour = RefineConfig(handle_color=0.2)
+    assert part_frame(pts, colour, np.random.default_rng(0)).handle is None  # depth alone: nothing
+    frame = part_frame(pts, colour, np.random.default_rng(0), colors)
+    axis, origin = refine_joint(REVOLUTE, tilted(Y, 25, NORMAL + X), CENTER, frame, colour)
+    assert axis_angle_deg(axis, X) < 2.0  # a flap door: hinged along the bottom edge
+    assert point_line_distance(origin, CENTER - 0.15 * Y, X) < 0.01
+    assert part_frame(pts, RefineConfig(), np.random.default_rng(0), colors).handle is None  # the default: depth only
+    prismatic, _ = refine_joint(PRISMATIC, tilted(NORMAL, 20, X), CENTER, frame)
+    assert axis_angle_deg(prismatic, NORMAL) < 1.0
+
+
 def render_panel_depth(size=64, f=120.0):
     """Depth image (size, size) of the panel (ray-plane intersection) and its mask; 10 m elsewhere."""
     k = np.array([[f, 0, size / 2], [0, f, size / 2], [0, 0, 1.0]])
