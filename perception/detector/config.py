@@ -90,8 +90,8 @@ class TrainConfig:
 
     steps: int = 4500
     """Optimizer steps, sized for 45 min on this project's 2-core machine with both threads and fused AdamW
-    (with ``roi_sampling_ratio=2`` 4,500 steps took 44.1 and 50.4 min in two runs on one host; at 1, 45.9 min on
-    a host whose steps were 1.3x slower, step 4,250 at 43.3 min; docs/results.md)."""
+    (with ``roi_sampling_ratio=2`` 4,500 steps took 44.1 and 50.4 min in two runs on one host; at 1, 45.9 and,
+    with ``mirror=0.5``, 43.7 min on a host whose steps were 1.3x slower; docs/results.md)."""
     batch_size: int = 4
     """Images per step."""
     lr: float = 6.0e-4
@@ -115,9 +115,11 @@ class TrainConfig:
     """Steps between TensorBoard sample-prediction images (0 disables)."""
     min_pixels: int = 16
     """Parts with fewer visible pixels are not targets."""
-    mirror: float = 0.0
+    mirror: float = 0.5
     """Probability that a training sample is mirrored left-right (``dataset.mirror``), drawn per sample from
-    ``default_rng([seed, step])`` so a resumed run mirrors the same samples."""
+    ``default_rng([seed, step])`` so a resumed run mirrors the same samples. 0.5 against 0 (4,500 steps, with
+    the mirror TTA at inference): pooled held-out PDet 0.852 vs 0.844, MA 0.766 vs 0.764; tuning split 0.863
+    vs 0.861."""
     seed: int = 0
     """Seeds weight init, batch order and the sampling inside Mask R-CNN."""
 
