@@ -63,6 +63,8 @@ class RenderSchema:
     num_shards: int = _JOB.num_shards
     shard: Optional[int] = None
     out_dir: str = MISSING
+    progress: bool = True
+    """The progress bar (false for logs and tests)."""
 
 
 def register_schemas() -> None:
@@ -117,7 +119,7 @@ def run(cfg) -> dict:
     laps = Laps()
     start = time.perf_counter()
     order = [i for s in todo for i in job.shard_objects(s)]
-    with (tqdm(total=frames, desc=f"render {out_dir.name}", unit="frame") as bar, ShardWriter() as writer,
+    with (tqdm(total=frames, desc=f"render {out_dir.name}", unit="frame", disable=not cfg.progress) as bar, ShardWriter() as writer,
           ObjectPrefetch(job, order, out_dir / "objects") as objects):
         for s in todo:
             remove_stale(out_dir, s)

@@ -26,7 +26,7 @@ def _cfg(overrides: list[str]):
 SMALL = ["num_objects=3", "num_shards=3", "configs=1", "views=2", "object=mixed"]
 
 
-def test_killed_job_resumes_to_the_same_manifest(tmp_path):
+def test_killed_job_resumes_to_the_same_manifest(tmp_path, capsys):
     require_renderer()
     from pipeline.render import run
 
@@ -38,7 +38,9 @@ def test_killed_job_resumes_to_the_same_manifest(tmp_path):
     # Simulate a kill: shard 1 never committed (a stale temporary instead), manifest written before it.
     out = tmp_path / "b"
     run(_cfg(SMALL + [f"out_dir={out}", "shard=0"]))
-    run(_cfg(SMALL + [f"out_dir={out}", "shard=2"]))
+    capsys.readouterr()
+    run(_cfg(SMALL + [f"out_dir={out}", "shard=2", "progress=false"]))
+    assert "render b" not in capsys.readouterr().err, "progress=false: no progress bar"
     stale = out / "shards" / ".shard_00001.tmp-99999"
     stale.mkdir()
     (stale / "frames.npz").write_bytes(b"half a file")
