@@ -57,8 +57,9 @@ def run(cfg) -> dict:
     pp = " ".join(f"{p}: {v['top5_success']:.3f}/{v['random_success']:.3f}"
                   for p, v in results["per_primitive"].items())
     print(f"top5_success={results['top5_success']:.3f} random_success={results['random_success']:.3f} "
-          f"(per primitive top5/random {pp}); joint top5={results['joint']['top5_success']:.3f} "
-          f"random={results['joint']['random_success']:.3f}; pr_auc={results['pr_auc']:.3f}; "
+          f"random_pixel_success={results['random_pixel_success']:.3f} (per primitive top5/random {pp}; "
+          f"mean {results['per_primitive_mean']['top5_success']:.3f}/"
+          f"{results['per_primitive_mean']['random_success']:.3f}); pr_auc={results['pr_auc']:.3f}; "
           f"label_agreement={results['label_agreement']:.3f}; wrote {out_dir / 'metrics.json'}")
     return results
 

@@ -1,10 +1,11 @@
 """Evaluate the actionability U-Net: PR-AUC on held-out labels, top-5 vs random pixels executed in simulation.
 
-For every frame of a held-out interaction dataset (its views are replayed from the job's seeds), and each
-primitive, the 5 object pixels with the highest predicted actionability and 5 uniformly random object
-pixels are pulled in simulation; ``top5_success`` / ``random_success`` are the success rates (the headline,
-per primitive as in Where2Act). ``joint`` does the same over (pixel, primitive) pairs, the planner's action
-space. ``DEFINITIONS`` states every metric; it is written into metrics.json.
+For every frame of a held-out interaction dataset (its views are replayed from the job's seeds), the 5 best
+actions of the combined heatmap (the paper's Fig. 3 bottom: per object pixel the larger of the PullH / PullV
+actionability, pulled with that primitive; what the planner's pull sampling uses) and 5 random actions are
+pulled in simulation: ``top5_success`` / ``random_success`` (the headline). ``random_pixel_success`` isolates
+the pixel choice (random pixels, each with the primitive the model prefers there); ``per_primitive`` is
+Where2Act's per-primitive protocol. ``DEFINITIONS`` states every metric; it is written into metrics.json.
 """
 from __future__ import annotations
 
@@ -37,12 +38,14 @@ def heatmaps(model: ActionabilityUNet, images: torch.Tensor, batch_size: int = 1
 
 def save_heatmap_png(rgb: np.ndarray, heat: np.ndarray, path: Path, title: str = "",
                      marks: list[np.ndarray] | None = None) -> Path:
-    """RGB with the PullH and PullV heatmaps overlaid side by side (the paper's Fig. 3 bottom); ``marks``:
-    per primitive, (N, 2) (row, col) pixels drawn as white crosses (the evaluated top-k)."""
-    fig, axes = plt.subplots(1, 3, figsize=(9, 3.2))
+    """RGB with the PullH, the PullV and the combined (larger of the two; the paper's Fig. 3 bottom) heatmaps
+    overlaid side by side; ``marks``: per panel (PullH, PullV, combined), (N, 2) (row, col) pixels drawn as
+    white crosses (the evaluated top-k)."""
+    panels = list(heat) + [heat.max(axis=0)]
+    fig, axes = plt.subplots(1, 1 + len(panels), figsize=(3 * (1 + len(panels)), 3.2))
     axes[0].imshow(rgb)
     axes[0].set_title(title or "RGB")
-    for ax, h, name in zip(axes[1:], heat, PRIMITIVES):
+    for ax, h, name in zip(axes[1:], panels, PRIMITIVES + ("combined",)):
         ax.imshow(rgb)
         ax.imshow(h, cmap="jet", alpha=0.5, vmin=0, vmax=1)
         ax.set_title(name)
@@ -61,13 +64,16 @@ def save_heatmap_png(rgb: np.ndarray, heat: np.ndarray, path: Path, title: str =
 
 
 DEFINITIONS = {
-    "top5_success": "headline, Where2Act's per-primitive definition: per held-out view and primitive, the k "
-                    "object pixels with the highest predicted actionability of that primitive are pulled with it; "
-                    "the success rate over all these pulls (views x primitives x k, i.e. the mean over primitives)",
-    "random_success": "the same with k uniformly random object pixels (mask >= 0: movable and fixed links) per "
-                      "view and primitive, same views, same run",
-    "joint": "the planner's action space: per view, the k best (pixel, primitive) pairs over both heatmaps vs k "
-             "uniformly random (pixel, primitive) pairs on the object",
+    "top5_success": "headline, the combined heatmap (the paper's Fig. 3 bottom, the planner's pull bias): per "
+                    "held-out view, the k best (pixel, primitive) pairs over both heatmaps on the object, each "
+                    "pulled with its primitive; the success rate over all these pulls",
+    "random_success": "the same with k uniformly random (object pixel, primitive) pairs per view (a random pull "
+                      "action; object = movable and fixed links), same views, same run",
+    "random_pixel_success": "k uniformly random object pixels per view, each pulled with the primitive the model "
+                            "scores higher there: the baseline of the pixel choice alone",
+    "per_primitive": "Where2Act's per-primitive protocol: per view and primitive, the k object pixels with the "
+                     "highest actionability of that primitive vs k random object pixels, pulled with it; "
+                     "per_primitive_mean pools both primitives (metrics.json's top5_success before 2026-12-17)",
     "pr_auc": "average precision of the predicted actionability at the held-out labelled interactions "
               "(all primitives pooled; per primitive under per_primitive)",
     "label_agreement": "fraction of re-executed stored held-out interactions whose outcome equals the stored label",
@@ -107,8 +113,9 @@ def evaluate_affordance(model: ActionabilityUNet, dataset_dir: str | Path, out_d
     results = {"pr_auc": pr_auc(labelled, data.success), "labels": int(len(data.success)),
                "label_success_rate": float(np.mean(data.success)) if len(data.success) else float("nan")}
     top, rand = {p: [] for p in PRIMITIVES}, {p: [] for p in PRIMITIVES}
-    joint_top, joint_rand, joint_prims, agree, pulls, f = [], [], [], [], [], 0
+    best_top, best_rand, best_prims, pixel_rand, agree, pulls, f = [], [], [], [], [], [], 0
     objects = list(dict.fromkeys(fr["object_index"] for fr in data.frames))  # stored (shard) order
+    pixel_rng = rng.spawn(1)[0]  # its own stream: the other baselines' draws are those of before it existed
     for i in tqdm(objects, desc="eval affordance", disable=not progress):
         for view in scene_views(job, i, Path(dataset_dir) / "objects", view_rng(job, i)):
             if not np.array_equal(view.rgb, data.rgb[f]) or not np.array_equal(view.mask, data.mask[f]):
@@ -131,14 +138,18 @@ def evaluate_affordance(model: ActionabilityUNet, dataset_dir: str | Path, out_d
                 best = top_pixels(heat[f, p], on_object, k)
                 marks.append(best)
                 randoms = cand[rng.choice(len(cand), size=min(k, len(cand)), replace=False)]
-                top[primitive] += [pull("top", p, r, c) for r, c in best]
-                rand[primitive] += [pull("random", p, r, c) for r, c in randoms]
+                top[primitive] += [pull("primitive_top", p, r, c) for r, c in best]
+                rand[primitive] += [pull("primitive_random", p, r, c) for r, c in randoms]
             pairs = np.argwhere(np.broadcast_to(on_object, heat[f].shape))
             best_pairs = top_pairs(heat[f], on_object, k)
-            joint_top += [pull("joint_top", p, r, c) for p, r, c in best_pairs]
-            joint_prims += [PRIMITIVES[p] for p, _, _ in best_pairs]
-            joint_rand += [pull("joint_random", p, r, c)
-                           for p, r, c in pairs[rng.choice(len(pairs), size=min(k, len(pairs)), replace=False)]]
+            best_top += [pull("top", p, r, c) for p, r, c in best_pairs]
+            marks.append(best_pairs[:, 1:])
+            best_prims += [PRIMITIVES[p] for p, _, _ in best_pairs]
+            best_rand += [pull("random", p, r, c)
+                          for p, r, c in pairs[rng.choice(len(pairs), size=min(k, len(pairs)), replace=False)]]
+            pix = cand[pixel_rng.choice(len(cand), size=min(k, len(cand)), replace=False)]
+            preferred = heat[f][:, pix[:, 0], pix[:, 1]].argmax(axis=0)
+            pixel_rand += [pull("random_pixel", p, r, c) for p, (r, c) in zip(preferred, pix)]
             if f < heatmap_frames:
                 save_heatmap_png(view.rgb, heat[f], out_dir / f"heatmap_{f:03d}.png", view.world.desc.name[:24],
                                  marks=marks)
@@ -147,7 +158,10 @@ def evaluate_affordance(model: ActionabilityUNet, dataset_dir: str | Path, out_d
         t, r = success_rate(tops), success_rate(randoms)
         return {"top5_success": t, "random_success": r, "ratio": _ratio(t, r)}
 
-    results |= rates(sum(top.values(), []), sum(rand.values(), []))
+    results |= rates(best_top, best_rand) | {"top5_primitives": {p: best_prims.count(p) for p in PRIMITIVES}}
+    results["random_pixel_success"] = success_rate(pixel_rand)
+    results["pixel_ratio"] = _ratio(results["top5_success"], results["random_pixel_success"])
+    results["per_primitive_mean"] = rates(sum(top.values(), []), sum(rand.values(), []))
     results["per_primitive"] = {}
     for j, p in enumerate(PRIMITIVES):
         sel = data.primitive == j
@@ -155,10 +169,10 @@ def evaluate_affordance(model: ActionabilityUNet, dataset_dir: str | Path, out_d
             "pr_auc": pr_auc(labelled[sel], data.success[sel]),
             "label_success_rate": success_rate(list(data.success[sel])),
             "frames_with_success": len(set(data.frame[sel & data.success].tolist())) / max(len(data), 1)}
-    results["joint"] = rates(joint_top, joint_rand) | {"top5_primitives": {p: joint_prims.count(p) for p in PRIMITIVES}}
     results["label_agreement"] = success_rate(agree)
-    results["executed"] = {"top5": len(sum(top.values(), [])), "random": len(sum(rand.values(), [])),
-                           "joint_top5": len(joint_top), "joint_random": len(joint_rand), "label_checks": len(agree),
+    results["executed"] = {"top5": len(best_top), "random": len(best_rand), "random_pixel": len(pixel_rand),
+                           "primitive_top5": len(sum(top.values(), [])),
+                           "primitive_random": len(sum(rand.values(), [])), "label_checks": len(agree),
                            "frames": f, "objects": len(objects)}
     results["k"] = k
     results["definitions"] = DEFINITIONS

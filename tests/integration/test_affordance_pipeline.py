@@ -72,6 +72,9 @@ def test_collect_train_eval_stages(tmp_path):
     require_renderer()
     from hydra import compose, initialize_config_dir
 
+    from perception.affordance.evaluate import heatmaps
+    from perception.affordance.interactions import PRIMITIVES
+    from perception.affordance.train import InteractionDataset, load_affordance
     from pipeline import collect_interactions, eval_affordance, train_affordance
 
     common = ["num_objects=1", "configs=1", "pixels=3", "num_shards=1", "object=drawers", "camera.width=32",
@@ -92,12 +95,18 @@ def test_collect_train_eval_stages(tmp_path):
             "progress=false"])
         results = eval_affordance.run(ecfg)
     metrics = json.loads((Path(ecfg.out_dir) / "metrics.json").read_text())
-    assert {"top5_success", "random_success", "pr_auc"} <= set(metrics)
-    assert metrics["executed"]["top5"] == 10 and results["labels"] == 6
-    assert metrics["executed"]["joint_top5"] == 5 and {"top5_success", "random_success"} <= set(metrics["joint"])
+    assert {"top5_success", "random_success", "random_pixel_success", "pr_auc"} <= set(metrics)
+    assert metrics["executed"]["primitive_top5"] == 10 and results["labels"] == 6
+    assert metrics["executed"]["top5"] == metrics["executed"]["random_pixel"] == 5
+    assert sum(metrics["top5_primitives"].values()) == 5
+    assert {"top5_success", "random_success"} <= set(metrics["per_primitive_mean"])
     assert metrics["label_agreement"] == 1.0, "re-executing the stored interactions reproduces their labels"
     pulls = json.loads((Path(ecfg.out_dir) / "pulls.json").read_text())
-    assert sum(q["kind"] == "top" for q in pulls) == 10 and all(q["link"] >= 0 for q in pulls if q["kind"] == "top")
+    assert sum(q["kind"] == "primitive_top" for q in pulls) == 10 and sum(q["kind"] == "top" for q in pulls) == 5
+    assert all(q["link"] >= 0 for q in pulls if q["kind"] in ("top", "random_pixel"))
+    heat = heatmaps(load_affordance(summary["checkpoint"]), InteractionDataset(tmp_path / "data", 32).image(0)[None])[0]
+    for q in (q for q in pulls if q["kind"] == "random_pixel"):  # pulled with the primitive the model prefers
+        assert q["heat"] >= heat[1 - PRIMITIVES.index(q["primitive"]), q["pixel"][0], q["pixel"][1]] - 1e-6
     assert (Path(ecfg.out_dir) / "heatmap_000.png").is_file()
 
 
