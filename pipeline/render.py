@@ -119,8 +119,8 @@ def run(cfg) -> dict:
     laps = Laps()
     start = time.perf_counter()
     order = [i for s in todo for i in job.shard_objects(s)]
-    with (tqdm(total=frames, desc=f"render {out_dir.name}", unit="frame", disable=not cfg.progress) as bar, ShardWriter() as writer,
-          ObjectPrefetch(job, order, out_dir / "objects") as objects):
+    with (tqdm(total=frames, desc=f"render {out_dir.name}", unit="frame", disable=not cfg.progress) as bar,
+          ShardWriter() as writer, ObjectPrefetch(job, order, out_dir / "objects") as objects):
         for s in todo:
             remove_stale(out_dir, s)
             render_shard(job, s, out_dir, on_frame=bar.update, writer=writer, laps=laps, objects=objects)
