@@ -12,7 +12,6 @@ Prints one JSON line.
 """
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 import sys
@@ -23,6 +22,7 @@ import torch
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from benchmarks.detector_common import load_splits, parser  # noqa: E402
 from perception.detector.checkpoint import load_detector  # noqa: E402
 from perception.detector.config import DetectorConfig  # noqa: E402
 from perception.detector.dataset import ShardDataset, back_project  # noqa: E402
@@ -77,15 +77,10 @@ def detector_metrics(model, splits: list[ShardDataset]) -> dict:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--checkpoint")
-    ap.add_argument("--datasets", default="data/render/det_tune", help="comma-separated splits, pooled")
-    ap.add_argument("--threads", type=int, default=1, help="torch CPU threads")
-    args = ap.parse_args()
+    args = parser(__doc__.splitlines()[0], datasets="data/render/det_tune", checkpoint_required=False).parse_args()
     torch.set_num_threads(args.threads)
     model = load_detector(args.checkpoint) if args.checkpoint else None
-    mc = model.config if model is not None else DetectorConfig()
-    splits = [ShardDataset(path, mc.image_size, mc.in_channels, mc.depth_scale) for path in args.datasets.split(",")]
+    splits = load_splits(args.datasets, model.config if model is not None else DetectorConfig())
     out: dict = {"checkpoint": args.checkpoint, "datasets": args.datasets, "gt_masks": {}}
     for name, fields in VARIANTS.items():
         if name != "no_handle":

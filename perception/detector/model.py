@@ -216,13 +216,14 @@ class PartDetector(nn.Module):
             for key, value in motion.items():
                 det[key] = value[start:start + n]
             start += n
-        if self.config.flip_tta and not mirrored:
-            width = images.shape[-1]
+        if mirrored:  # the mirror pass of flip_tta: fused and given the prior by the plain pass
+            return detections
+        if self.config.flip_tta:
+            width, keep = images.shape[-1], self.config.detections_per_image
             flipped = self(images.flip(-1), mirrored=True)
-            detections = [fuse(a, unmirror(b, width), self.config.detections_per_image) for a, b in zip(detections, flipped)]
-        if not mirrored:
-            for det in detections:
-                det["type_logits"] = type_prior(det["type_logits"], det["labels"], self.type_counts)
+            detections = [fuse(a, unmirror(b, width), keep) for a, b in zip(detections, flipped)]
+        for det in detections:
+            det["type_logits"] = type_prior(det["type_logits"], det["labels"], self.type_counts)
         return detections
 
     def _motion(self, features, boxes: list[torch.Tensor], image_sizes) -> dict[str, torch.Tensor]:

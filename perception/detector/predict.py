@@ -40,8 +40,9 @@ def detect(model: PartDetector, images: torch.Tensor, intrinsics: np.ndarray, de
     for s in range(0, len(images), batch_size):
         for j, det in enumerate(model(images[s:s + batch_size].to(device))):
             det = detections_to_numpy(det, k[s + j])
-            rgb = None if depth is None else _rgb(images[s + j])
-            out.append(det if depth is None else refine_detections(det, depth[s + j], k[s + j], refine, rgb))
+            if depth is not None:
+                det = refine_detections(det, depth[s + j], k[s + j], refine, _rgb(images[s + j]))
+            out.append(det)
     return out
 
 
