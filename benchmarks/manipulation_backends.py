@@ -1,6 +1,6 @@
 """Kinematic vs physics dynamics backend against the judge (issue 7, section 1).
 
-Fixed cases (``planning.domains.manipulation.backend_cases``): generated objects of the given families and
+Fixed cases (``robot.backend_cases``): generated objects of the given families and
 seeds; per object the first ``--links`` candidate links; per link an Open executing each hypothesis of an
 oracle belief (truth, axis tilted by 10/20/30/40 degrees, type-flipped) and PullH / PullV / Push at the face
 centre (``--pull-grasps`` adds other face cells: near a hinge a 15 N pull cannot beat the holding drive).
@@ -25,10 +25,10 @@ import time
 
 import numpy as np
 
-from planning.domains.manipulation.backend_cases import TILTS_DEG, fixed_cases, judged_object, run_case
-from planning.domains.manipulation.domain import ManipulationConfig
-from planning.domains.manipulation.judge import JUDGE_SCENE
-from planning.domains.manipulation.physics_backend import PhysicsBackend, PhysicsBackendConfig
+from robot.backend_cases import TILTS_DEG, fixed_cases, judged_object, run_case
+from robot.config import ManipulationConfig
+from robot.judge import JUDGE_SCENE
+from robot.physics_backend import PhysicsBackend, PhysicsBackendConfig
 
 JOINT_TOLERANCE = {False: 0.02, True: np.deg2rad(5.0)}
 """Final joint values agree within 2 cm (prismatic) / 5 degrees (revolute)."""

@@ -46,11 +46,12 @@ from perception.observation.visibility import seen_before_mask
 from perception.world.camera import CameraConfig, HeadCamera
 from perception.world.scene import CabinetWorld
 from perception.world.views import sample_view
-from planning.domains.manipulation.cloud_update import CloudUpdater
-from planning.domains.manipulation.domain import ManipulationConfig, ManipulationPOMDP
-from planning.domains.manipulation.episode import initial_belief
-from planning.domains.manipulation.judge import JUDGE_SCENE, SapienJudge
-from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, move
+from robot.cloud_update import CloudUpdater
+from robot.config import ManipulationConfig
+from robot.domain import ManipulationPOMDP
+from robot.episode import initial_belief
+from robot.judge import JUDGE_SCENE, SapienJudge
+from robot.kinematics import PRISMATIC, REVOLUTE, move
 
 TASK = {"drawers": "open_drawer", "doors": "open_door"}
 GRASP_VALUES = (0.1, 0.3, 0.5, 0.7, 0.9)

@@ -34,9 +34,9 @@ from pipeline.train_detector import NoiseSchema, RefineSchema
 from perception.belief.oracle import OracleConfig
 from perception.observation.likelihood import ObservationModelConfig
 from perception.world.camera import CameraConfig
-from planning.domains.manipulation.domain import ManipulationConfig
-from planning.domains.manipulation.episode import run_judged_episode
-from planning.domains.manipulation.experiment import EpisodeSetupConfig, PerceptionMiss, setup_episode
+from robot.config import ManipulationConfig
+from robot.episode import run_judged_episode
+from robot.experiment import EpisodeSetupConfig, PerceptionMiss, setup_episode
 from planning.solvers.registry import make_solver, solver_config
 
 log = logging.getLogger(__name__)
@@ -90,7 +90,7 @@ def _grasp_scorer(c: dict):
         return None
     from perception.affordance.train import load_affordance
     from pipeline.belief import resolve_checkpoint
-    from planning.domains.manipulation.affordance_scores import point_scores
+    from robot.affordance_scores import point_scores
 
     model = load_affordance(resolve_checkpoint(c["affordance_checkpoint"]), device=c["device"])
     return lambda frame, belief: point_scores(model, frame, belief)

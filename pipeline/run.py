@@ -26,7 +26,7 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
-from planning.domains.manipulation.experiment import TASK_FAMILY
+from robot.experiment import TASK_FAMILY
 
 log = logging.getLogger(__name__)
 MARKER = "stage_complete.json"

@@ -22,11 +22,12 @@ import dataclasses  # noqa: E402
 from conftest_world import generated  # noqa: E402
 from perception.assets import load_partnet_mobility  # noqa: E402
 from perception.world.scene import CabinetWorld  # noqa: E402
-from planning.domains.manipulation.backend_cases import Case, fixed_cases, judged_object, run_case  # noqa: E402
-from planning.domains.manipulation.domain import ManipulationConfig, ManipulationPOMDP  # noqa: E402
-from planning.domains.manipulation.judge import JUDGE_SCENE  # noqa: E402
-from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, Joint, holding_limit  # noqa: E402
-from planning.domains.manipulation.physics_backend import PhysicsBackend  # noqa: E402
+from robot.backend_cases import Case, fixed_cases, judged_object, run_case  # noqa: E402
+from robot.config import ManipulationConfig  # noqa: E402
+from robot.domain import ManipulationPOMDP  # noqa: E402
+from robot.judge import JUDGE_SCENE  # noqa: E402
+from robot.kinematics import PRISMATIC, REVOLUTE, Joint, holding_limit  # noqa: E402
+from robot.physics_backend import PhysicsBackend  # noqa: E402
 
 LIMIT = ManipulationConfig().base_limit
 TILTS = (45.0, 90.0)

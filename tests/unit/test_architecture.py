@@ -1,4 +1,5 @@
-"""The dependency arrows of CONVENTIONS.md: pipeline -> planning -> perception, solvers see only the core."""
+"""The dependency arrows of docs/architecture.md: pipeline -> robot -> {planning, perception}; solvers see only the
+core; planning and perception never import each other."""
 from __future__ import annotations
 
 import ast
@@ -8,16 +9,16 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
-PACKAGES = ("planning", "perception", "pipeline")
+PACKAGES = ("planning", "perception", "robot", "pipeline")
 
 # package prefix -> imports it must not make (prefix match on the imported module name)
 FORBIDDEN = {
-    "planning.core": ("planning.solvers", "planning.domains", "planning.analysis", "perception", "pipeline",
-                      "hydra", "omegaconf"),
-    "planning.solvers": ("planning.domains", "planning.analysis", "perception", "pipeline", "hydra", "omegaconf"),
-    "planning.domains": ("planning.solvers", "planning.analysis", "pipeline", "hydra", "omegaconf"),
-    "planning": ("pipeline", "hydra", "omegaconf"),
-    "perception": ("planning", "pipeline", "hydra", "omegaconf"),
+    "planning.core": ("planning.solvers", "planning.domains", "planning.analysis"),
+    "planning.solvers": ("planning.domains", "planning.analysis"),
+    "planning.domains": ("planning.solvers", "planning.analysis"),
+    "planning": ("perception", "robot", "pipeline", "hydra", "omegaconf", "sapien", "torch"),
+    "perception": ("planning", "robot", "pipeline", "hydra", "omegaconf"),
+    "robot": ("pipeline", "hydra", "omegaconf"),
 }
 
 
@@ -48,6 +49,6 @@ def test_imports_point_one_way(module, path):
             assert not (imported == bad or imported.startswith(bad + ".")), f"{module} imports {imported}"
 
 
-@pytest.mark.parametrize("module", [m for m, _ in modules() if m.startswith(("planning", "pipeline"))])
+@pytest.mark.parametrize("module", [m for m, _ in modules() if m.startswith(("planning", "robot", "pipeline"))])
 def test_every_planning_and_pipeline_module_imports(module):
     importlib.import_module(module)

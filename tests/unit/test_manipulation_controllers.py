@@ -13,9 +13,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from manipulation_fixtures import cabinet_belief  # noqa: E402
 
 from perception.world.gripper import DragConfig, _exp, _rotvec  # noqa: E402
-from planning.domains.manipulation.controllers import drag_plan  # noqa: E402
-from planning.domains.manipulation.domain import ManipulationConfig, ManipulationPOMDP  # noqa: E402
-from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, Joint, deviation, rotation  # noqa: E402
+from robot.controllers import drag_plan  # noqa: E402
+from robot.config import ManipulationConfig  # noqa: E402
+from robot.domain import ManipulationPOMDP  # noqa: E402
+from robot.kinematics import PRISMATIC, REVOLUTE, Joint, deviation, rotation  # noqa: E402
 
 
 @pytest.fixture

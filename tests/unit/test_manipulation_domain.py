@@ -13,9 +13,10 @@ from manipulation_fixtures import cabinet_belief  # noqa: E402
 
 from perception.belief.particles import KinematicBelief  # noqa: E402
 from planning.core.belief import ParticleBelief  # noqa: E402
-from planning.domains.manipulation.domain import ManipulationConfig, ManipulationPOMDP  # noqa: E402
-from planning.domains.manipulation.episode import initial_belief  # noqa: E402
-from planning.domains.manipulation.kinematics import (PRISMATIC, REVOLUTE, Joint, compliant_pull,  # noqa: E402
+from robot.config import ManipulationConfig  # noqa: E402
+from robot.domain import ManipulationPOMDP  # noqa: E402
+from robot.episode import initial_belief  # noqa: E402
+from robot.kinematics import (PRISMATIC, REVOLUTE, Joint, compliant_pull,  # noqa: E402
                                                      deviation, follow, holding_limit)
 from planning.solvers.registry import make_solver  # noqa: E402
 
@@ -207,7 +208,7 @@ def test_a_heavy_flap_is_held_by_its_weight_where_a_side_door_of_its_size_opens(
 def test_config_mirrors_the_judged_world():
     """The kinematic model's holding drive and part density are the judge's world constants."""
     from perception.world.scene import SceneConfig
-    from planning.domains.manipulation.judge import JUDGE_SCENE
+    from robot.judge import JUDGE_SCENE
 
     config = ManipulationConfig()
     assert config.hold_force == JUDGE_SCENE.hold_force_limit and config.part_density == JUDGE_SCENE.density

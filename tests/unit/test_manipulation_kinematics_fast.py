@@ -2,7 +2,7 @@
 numbers were measured before the speed-up and must not move)."""
 import numpy as np
 
-from planning.domains.manipulation.kinematics import cross, rotation
+from robot.kinematics import cross, rotation
 
 
 def _numpy_rotation(axis, angle):

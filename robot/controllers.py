@@ -17,16 +17,14 @@ World frame, metres, radians, newtons.
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Callable, NamedTuple
+from typing import Callable, NamedTuple
 
 import numpy as np
 
 from perception.world.gripper import DragConfig
-from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, move_along, rotations_along
-
-if TYPE_CHECKING:
-    from planning.domains.manipulation.domain import ManipulationConfig
-    from planning.domains.manipulation.model import ArticulatedModel
+from robot.config import ManipulationConfig
+from robot.kinematics import PRISMATIC, REVOLUTE, move_along, rotations_along
+from robot.model import ArticulatedModel
 
 PULLS = ("PullH", "PullV", "Push")
 OPENS = {"OpenDrawer": PRISMATIC, "OpenDoor": REVOLUTE}

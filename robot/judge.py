@@ -22,8 +22,8 @@ from perception.observation.visibility import PinholeCamera
 from perception.world.camera import CameraConfig, Frame, HeadCamera
 from perception.world.gripper import drag_link
 from perception.world.scene import CabinetWorld, SceneConfig
-from planning.domains.manipulation.controllers import drag_plan
-from planning.domains.manipulation.domain import ManipulationPOMDP
+from robot.controllers import drag_plan
+from robot.domain import ManipulationPOMDP
 
 
 JUDGE_SCENE = SceneConfig(hold_force_limit=0.5)

@@ -17,8 +17,8 @@ from perception.observation.likelihood import ObservationModel, ObservationModel
 from perception.observation.scene import PredictedScene
 from perception.observation.visibility import PinholeCamera, VisibilityConfig, moved_visible_mask, seen_before_mask
 from planning.core.belief import ParticleBelief
-from planning.domains.manipulation.domain import ManipulationPOMDP
-from planning.domains.manipulation.kinematics import move
+from robot.domain import ManipulationPOMDP
+from robot.kinematics import move
 
 
 @dataclass

@@ -22,8 +22,9 @@ from perception.belief.particles import KinematicBelief
 from perception.world.camera import CameraConfig, HeadCamera
 from perception.world.scene import CabinetWorld, SceneConfig
 from perception.world.views import sample_view
-from planning.domains.manipulation.domain import ManipulationConfig, ManipulationPOMDP
-from planning.domains.manipulation.judge import JUDGE_SCENE, SapienJudge, candidate_link_names
+from robot.config import ManipulationConfig
+from robot.domain import ManipulationPOMDP
+from robot.judge import JUDGE_SCENE, SapienJudge, candidate_link_names
 
 TASK_FAMILY = {"shelf": "mixed", "open_drawer": "drawers", "open_door": "doors"}
 TASK_JOINT = {"open_drawer": "prismatic", "open_door": "revolute"}

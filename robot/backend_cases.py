@@ -25,10 +25,11 @@ from perception.belief.particles import KinematicBelief
 from perception.world.camera import CameraConfig, HeadCamera, look_at
 from perception.world.scene import CabinetWorld, SceneConfig
 from perception.world.views import front_direction, object_bounds
-from planning.domains.manipulation.domain import OPENS, PULLS, ManipulationConfig, ManipulationPOMDP
-from planning.domains.manipulation.judge import JUDGE_SCENE, SapienJudge
-from planning.domains.manipulation.kinematics import PRISMATIC, REVOLUTE, rotation
-from planning.domains.manipulation.model import ArticulatedModel
+from robot.config import ManipulationConfig
+from robot.domain import OPENS, PULLS, ManipulationPOMDP
+from robot.judge import JUDGE_SCENE, SapienJudge
+from robot.kinematics import PRISMATIC, REVOLUTE, rotation
+from robot.model import ArticulatedModel
 
 TILTS_DEG = (10.0, 20.0, 30.0, 40.0)
 """Axis errors of the tilted particles, degrees (signs alternate: +10, -20, +30, -40)."""

@@ -8,7 +8,7 @@ from __future__ import annotations
 import numpy as np
 
 from perception.belief.particles import KinematicBelief
-from planning.domains.manipulation.kinematics import FIXED, PRISMATIC, REVOLUTE, Joint
+from robot.kinematics import FIXED, PRISMATIC, REVOLUTE, Joint
 
 GRASP_GRID = 8
 """A pull's grasp parameters (u, v) in [0, 1]^2 pick one of GRASP_GRID^2 cells over a link's front face."""

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from planning.domains.manipulation.model import ArticulatedModel
+from robot.model import ArticulatedModel
 
 MIN_BASE_DEPTH = 0.3
 """Smallest depth of the base box behind its front, m (generated cabinets are 0.31-0.47 m deep)."""

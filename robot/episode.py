@@ -7,9 +7,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from planning.core.belief import ParticleBelief
-from planning.domains.manipulation.cloud_update import CloudUpdater
-from planning.domains.manipulation.domain import ManipulationPOMDP
-from planning.domains.manipulation.judge import SapienJudge
+from robot.cloud_update import CloudUpdater
+from robot.domain import ManipulationPOMDP
+from robot.judge import SapienJudge
 
 
 @dataclass

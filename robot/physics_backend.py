@@ -27,11 +27,11 @@ import sapien
 
 from perception.world.articulation import axis_frame
 from perception.world.gripper import drag_link
-from planning.domains.manipulation.base_geometry import MIN_BASE_DEPTH, base_box
-from planning.domains.manipulation.controllers import drag_plan
-from planning.domains.manipulation.domain import ManipulationConfig
-from planning.domains.manipulation.kinematics import FIXED, PRISMATIC, REVOLUTE, holding_limit, move
-from planning.domains.manipulation.model import ArticulatedModel
+from robot.base_geometry import MIN_BASE_DEPTH, base_box
+from robot.config import ManipulationConfig
+from robot.controllers import drag_plan
+from robot.kinematics import FIXED, PRISMATIC, REVOLUTE, holding_limit, move
+from robot.model import ArticulatedModel
 
 
 @dataclass(frozen=True)
