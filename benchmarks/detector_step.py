@@ -18,18 +18,14 @@ import argparse
 import dataclasses
 import json
 import statistics
-import sys
 import time
-from pathlib import Path
 
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from perception.detector.config import DetectorConfig, TrainConfig  # noqa: E402
-from perception.detector.dataset import ShardDataset, collate  # noqa: E402
-from perception.detector.model import PartDetector  # noqa: E402
-from perception.detector.train import batch_samples, loss_weight  # noqa: E402
+from perception.detector.config import DetectorConfig, TrainConfig
+from perception.detector.dataset import ShardDataset, collate
+from perception.detector.model import PartDetector
+from perception.detector.train import batch_samples, loss_weight
 
 VARIANTS = {
     "reference": dict(fpn_channels=128, mask_head_channels=128, head_norm=False, semantic_head=False,

@@ -26,17 +26,15 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline.evaluate import episode_streams  # the evaluate stage's per-episode seeding
+from planning.core.belief import ParticleBelief
+from planning.core.simulate import run_episode
+from planning.core.updater import ParticleFilter, ParticleFilterConfig
+from planning.domains import make_domain
+from planning.domains.exact import exact_value, threshold_policy_value
+from planning.solvers.registry import make_solver
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-from pipeline.evaluate import episode_streams  # noqa: E402 -- the evaluate stage's per-episode seeding
-from planning.core.belief import ParticleBelief  # noqa: E402
-from planning.core.simulate import run_episode  # noqa: E402
-from planning.core.updater import ParticleFilter, ParticleFilterConfig  # noqa: E402
-from planning.domains import make_domain  # noqa: E402
-from planning.domains.exact import exact_value, threshold_policy_value  # noqa: E402
-from planning.solvers.registry import make_solver  # noqa: E402
-
 POMDP_PY_VENV = ROOT / "benchmarks" / ".venv-pomdp_py"
 POMDP_PY_SCRIPT = ROOT / "benchmarks" / "pomdp_py_tiger.py"
 POMDP_PY_VERSION = "1.3.5.1"

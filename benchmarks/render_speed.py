@@ -24,22 +24,18 @@ import json
 import os
 import shutil
 import statistics
-import sys
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+from hydra import compose, initialize_config_dir
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from hydra import compose, initialize_config_dir  # noqa: E402
-
-from perception.assets.loader import load_partnet_mobility  # noqa: E402
-from perception.dataset.render_job import object_plans  # noqa: E402
-from perception.world.camera import HeadCamera  # noqa: E402
-from perception.world.scene import CabinetWorld  # noqa: E402
-from pipeline.render import job_from_cfg, register_schemas, run  # noqa: E402
+from perception.assets.loader import load_partnet_mobility
+from perception.dataset.render_job import object_plans
+from perception.world.camera import HeadCamera
+from perception.world.scene import CabinetWorld
+from pipeline.render import job_from_cfg, register_schemas, run
 
 REPO = Path(__file__).resolve().parents[1]
 

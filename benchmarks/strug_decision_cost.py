@@ -21,19 +21,14 @@ import json
 import platform
 import os
 import statistics
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-
-from pipeline.evaluate import episode_streams  # noqa: E402 -- the evaluate stage's per-episode seeding
-from planning.core.belief import ParticleBelief  # noqa: E402
-from planning.domains import make_domain  # noqa: E402
-from planning.solvers.registry import make_solver  # noqa: E402
+from pipeline.evaluate import episode_streams  # the evaluate stage's per-episode seeding
+from planning.core.belief import ParticleBelief
+from planning.domains import make_domain
+from planning.solvers.registry import make_solver
 
 PHASES = {
     "per_particle_planning": "seconds_per_particle_planning",

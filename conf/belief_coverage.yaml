@@ -11,7 +11,8 @@ defaults:
 
 object:
   seed: 100000  # held-out generator seeds (the detector trained on seeds from 0)
-checkpoint: ${paths.data_dir}/detector/rcnn_r18_small_det_train_seed0
+detector:
+  checkpoint: ${paths.data_dir}/detector/rcnn_r18_small_det_train_seed0
 objects_dir: ${paths.data_dir}/belief/objects
 out_dir: ${paths.data_dir}/belief_coverage/${object.name}_seed${object.seed}_n${num_objects}
 draw: false

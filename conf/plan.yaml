@@ -7,6 +7,7 @@ defaults:
   - plan_schema
   - paths: default
   - solver: strug
+  - task: open_drawer
   - hydra: default
   - _self_
   - optional experiment: null

@@ -6,10 +6,10 @@ defaults:
   - run_schema
   - paths: default
   - hydra: default
+  - task: open_drawer
   - _self_
   - optional experiment: null
 
-task: open_drawer
 planner: strug
 device: cpu
 out_dir: ${paths.data_dir}/pipeline
@@ -18,5 +18,5 @@ stages:
   train_detector: [train.steps=120, train.checkpoint_every=60, train.image_every=0, train.warmup_steps=20]
   collect_interactions: [object=mixed, num_objects=4, configs=2, pixels=16, num_shards=2]
   train_affordance: [train.steps=120, train.checkpoint_every=60]
-  belief: [views=3, belief.num_particles=20]
-  plan: [episodes=2, num_particles=20, solver.num_sims=200, draw_episodes=2]
+  belief: [detector.views=3, detector.belief.num_particles=20, num_objects=2]  # one belief per plan episode
+  plan: [episodes=2, solver.num_sims=200, draw_episodes=2]

@@ -2,6 +2,7 @@
 
     python -m pipeline.belief_coverage                                 # 10 held-out mixed objects, seeds 100000..
     python -m pipeline.belief_coverage num_objects=30 object.seed=100100 compare_fractions=[0.0,1.0]
+    python -m pipeline.belief_coverage detector.checkpoint=<ckpt or run dir> detector.belief.geometric_fraction=0
     python -m pipeline.belief_coverage real_assets=[41083,40147,24644]  # also the real PartNet-Mobility folders
 
 Every movable link of every object is taken as the task's target in turn. A link is covered when a particle's
@@ -9,12 +10,11 @@ joint of a candidate link whose segment overlaps the link's observed points (IoU
 has its type, an axis within coverage.angle_deg (sign-insensitive) and, if revolute, passes within
 coverage.origin_distance of its true origin (``perception.belief.coverage``). The true joints are read from
 the object's description at the observed (closed) pose. Each object's detections are sampled once; the
-particles are then drawn for ``belief.geometric_fraction`` and for each of ``compare_fractions`` (0: the
-detector's hypotheses only) from the same stream. Writes ``out_dir/coverage.json``.
+particles are then drawn for ``detector.belief.geometric_fraction`` and for each of ``compare_fractions`` (0: the
+detector's hypotheses only) from the same stream. Writes ``out_dir/coverage.json``. The settings are
+the belief stage's (``pipeline.schemas.BeliefStageSchema``: ``detector.*``, ``camera.*``, ...).
 """
 import dataclasses
-import json
-import os
 import time
 from pathlib import Path
 
@@ -24,8 +24,9 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import OmegaConf
 
 import pipeline  # noqa: F401
-from pipeline.belief import BeliefRunner, BeliefStageSchema
-from pipeline.hydra_setup import schema_of, write_config
+from pipeline.files import write_config, write_json_atomic
+from pipeline.objects import detector_source, object_rng, observed_world
+from pipeline.schemas import BeliefStageSchema, schema_of
 from perception.belief.config import BeliefError
 from perception.belief.coverage import CoverageConfig
 
@@ -43,29 +44,30 @@ class BeliefCoverageSchema(BeliefStageSchema):
 ConfigStore.instance().store(name="belief_coverage_schema", node=BeliefCoverageSchema)
 
 
-def _object_record(runner: BeliefRunner, object_seed: int, fractions: list[float], coverage: CoverageConfig) -> dict:
+def _object_record(cfg, source, object_seed: int, fractions: list[float], coverage: CoverageConfig) -> dict:
     from perception.belief.build import belief_from_observation
     from perception.belief.coverage import link_coverage
     from perception.belief.observe import true_joints
 
     start = time.perf_counter()
-    world, frames, rngs = runner.world_and_views(object_seed)
-    truths = true_joints(world)
-    render_seconds = time.perf_counter() - start
+    world, camera = observed_world(cfg, object_seed)
+    world_seconds = time.perf_counter() - start
     try:
-        obs = runner.detect(frames, rngs[1])
+        obs, particle_rng = source.observe(world, camera, object_rng(cfg.seed, object_seed), keep_current=False)
     except BeliefError as err:  # no belief: every link of the object counts as not covered
+        truths = true_joints(world)
         miss = {"covered": False, "covered_any_segment": False, "matching_fraction": 0.0, "covered_by": {}}
         return {"object": world.desc.name, "object_seed": object_seed, "error": str(err),
                 "links": [{"link": t.link, "joint": t.joint, "type": t.type, "observed": None, "segment_found": False,
                            "best_iou": 0.0, "by_fraction": {str(f): miss for f in fractions}} for t in truths]}
-    obs.seconds = {"world_and_views": render_seconds, **obs.seconds}
-    state = rngs[2].bit_generator.state
+    truths = true_joints(world)  # the views left the object closed, as observed
+    obs.seconds = {"world": world_seconds, **obs.seconds}
+    state = particle_rng.bit_generator.state
     per_fraction = {}
     for f in fractions:
-        rngs[2].bit_generator.state = state  # the same particle stream for every fraction
-        config = dataclasses.replace(runner.config, geometric_fraction=float(f))
-        belief = belief_from_observation(obs, config, rngs[2])
+        particle_rng.bit_generator.state = state  # the same particle stream for every fraction
+        config = dataclasses.replace(source.config.belief, geometric_fraction=float(f))
+        belief = belief_from_observation(obs, config, particle_rng)
         per_fraction[str(f)] = [link_coverage(belief, t, obs.cloud.entity == t.entity, coverage) for t in truths]
     first = per_fraction[str(fractions[0])]  # segment facts do not depend on the fraction
     per_particle = ("covered", "covered_any_segment", "matching_fraction", "covered_by")
@@ -115,18 +117,18 @@ def run(cfg) -> dict:
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "belief_coverage_config.yaml")
     coverage = CoverageConfig(**OmegaConf.to_container(cfg.coverage, resolve=True))
-    fractions = [float(cfg.belief.geometric_fraction)] + [float(f) for f in cfg.compare_fractions
-                                                           if float(f) != float(cfg.belief.geometric_fraction)]
-    runner = BeliefRunner(cfg)
+    fraction = float(cfg.detector.belief.geometric_fraction)
+    fractions = [fraction] + [float(f) for f in cfg.compare_fractions if float(f) != fraction]
+    source = detector_source(cfg)
     start = time.perf_counter()
     records = []
     for i in range(int(cfg.num_objects)):
-        records.append(_object_record(runner, int(cfg.object.seed) + i, fractions, coverage))
+        records.append(_object_record(cfg, source, int(cfg.object.seed) + i, fractions, coverage))
         r = records[-1]
         print(f"object {i + 1}/{cfg.num_objects} seed {r['object_seed']}: " + (r.get("error") or " ".join(
             f"{link['link']}({link['type'][0]}):{int(link['by_fraction'][str(fractions[0])]['covered'])}"
             for link in r["links"])), flush=True)
-    result = {"checkpoint": str(runner.checkpoint), "coverage_config": dataclasses.asdict(coverage),
+    result = {"checkpoint": str(source.checkpoint), "coverage_config": dataclasses.asdict(coverage),
               "fractions": fractions, "heldout": {"summary": summarize(records, fractions), "objects": records}}
     if cfg.real_assets:
         real_cfg = OmegaConf.merge(cfg, {"object": {"source": "partnet_mobility", "density": 100.0}})
@@ -134,14 +136,10 @@ def run(cfg) -> dict:
         for asset in cfg.real_assets:
             real_cfg.object.path = str(Path(cfg.paths.assets_dir) / str(asset))
             real_cfg.object.name = str(asset)
-            runner.cfg = real_cfg
-            real.append(_object_record(runner, int(cfg.object.seed), fractions, coverage))
-        runner.cfg = cfg
+            real.append(_object_record(real_cfg, source, int(cfg.object.seed), fractions, coverage))
         result["real"] = {"summary": summarize(real, fractions), "objects": real}
     result["seconds"] = time.perf_counter() - start
-    tmp = out_dir / f".coverage.json.tmp-{os.getpid()}"
-    tmp.write_text(json.dumps(result, indent=1))
-    os.replace(tmp, out_dir / "coverage.json")
+    write_json_atomic(out_dir / "coverage.json", result, indent=1)
     for name in ("heldout", "real"):
         if name in result:
             s = result[name]["summary"]

@@ -5,7 +5,6 @@
     python -m pipeline.collect_interactions shard=1                          # one shard of the job
 """
 import dataclasses
-import os
 import time
 from pathlib import Path
 from typing import Any, Optional
@@ -16,15 +15,14 @@ from omegaconf import MISSING, OmegaConf
 from tqdm import tqdm
 
 import pipeline  # noqa: F401
-from pipeline.hydra_setup import dataclass_with_tuples
+from pipeline.files import write_config
+from pipeline.schemas import CameraSchema, ObjectSchema, SceneSchema, dataclass_with_tuples, schema_of
 from perception.affordance.collect import InteractionJob, collect_shard, interactions_of
 from perception.affordance.interactions import PullConfig
 from perception.assets.layout import GeneratorConfig
 from perception.dataset.shards import is_complete, remove_stale, update_manifest
 from perception.world.camera import CameraConfig
 from perception.world.scene import SceneConfig
-from pipeline.hydra_setup import schema_of
-from pipeline.render import CameraSchema, ObjectSchema, SceneSchema
 
 _JOB = InteractionJob()
 PullSchema = schema_of(PullConfig, "PullSchema", __name__)
@@ -71,9 +69,7 @@ def run(cfg) -> dict:
     if any(not 0 <= s < job.num_shards for s in shards):
         raise ValueError(f"shard={cfg.shard} is outside 0..{job.num_shards - 1} (num_shards={job.num_shards})")
     update_manifest(out_dir, job.as_dict(), job.num_shards)
-    tmp = out_dir / f".collect_config.yaml.tmp-{os.getpid()}"
-    tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
-    os.replace(tmp, out_dir / "collect_config.yaml")
+    write_config(cfg, out_dir, "collect_config.yaml")
     todo = [s for s in shards if not is_complete(out_dir, s)]
     bound = sum(len(job.shard_objects(s)) for s in todo) * interactions_of(job) // max(job.num_objects, 1)
     start, count = time.perf_counter(), [0]

@@ -1,7 +1,8 @@
 """Structured-config schemas (ConfigStore) for the stage configs, derived from the library's own defaults.
 
-Defaults live in exactly one place: a solver's schema is generated from the frozen config dataclass in
-``planning.solvers.registry.SOLVERS`` (plus a ``name`` field saying which solver it is), a domain's from
+Defaults live in exactly one place: a solver's schema is generated (``pipeline.schemas.schema_of``) from the
+frozen config dataclass in ``planning.solvers.registry.SOLVERS`` (plus a ``name`` field saying which solver
+it is), a domain's from
 its constructor's keyword arguments, the updater's from ``ParticleFilterConfig``. A solver added to the
 registry gets a schema here automatically; it only needs a two-line ``conf/solver/<name>.yaml`` (a test
 checks that every registry entry has one and that it composes).
@@ -15,15 +16,13 @@ Stored as ``schema/domain/<name>``, ``schema/solver/<name>``, ``schema/updater/<
 """
 from __future__ import annotations
 
-import dataclasses
-import inspect
-import typing
-from dataclasses import dataclass, field, make_dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import MISSING, OmegaConf
+from omegaconf import MISSING
 
+from pipeline.schemas import schema_of
 from planning.core.updater import ParticleFilter, ParticleFilterConfig
 from planning.domains import DOMAINS
 from planning.solvers.registry import SOLVERS
@@ -32,51 +31,16 @@ from planning.solvers.registry import SOLVERS
 UPDATERS: dict[str, tuple[type, type]] = {"particle_filter": (ParticleFilter, ParticleFilterConfig)}
 
 
-def _omegaconf_type(annotation: Any, default: Any) -> Any:
-    """``annotation`` where OmegaConf can type-check it, else ``Any`` (e.g. callables, custom classes)."""
-    try:
-        probe = make_dataclass("_Probe", [("value", annotation, field(default_factory=lambda: default))])
-        OmegaConf.structured(probe)
-    except Exception:  # OmegaConf raises several types for unsupported annotations
-        return Any
-    return annotation
-
-
-def _schema_field(name: str, annotation: Any, default: Any) -> tuple[str, Any, Any]:
-    annotation = _omegaconf_type(annotation, default)
-    if default is inspect.Parameter.empty or default is dataclasses.MISSING:
-        return (name, annotation, field(default=MISSING))
-    # default_factory for every default: lists/tuples are mutable once OmegaConf converts them.
-    return (name, annotation, field(default_factory=lambda d=default: d))
-
-
 def schema_from_dataclass(kind: str, name: str, config_cls: type) -> type:
     """A Hydra schema with ``name`` plus every field of the frozen library dataclass ``config_cls``."""
-    hints = typing.get_type_hints(config_cls)
-    specs = [("name", str, field(default=name))]
-    for f in dataclasses.fields(config_cls):
-        if f.name == "name":
-            raise ValueError(f"{config_cls.__name__} may not have a field called 'name' (the stage uses it)")
-        default = f.default if f.default is not dataclasses.MISSING else (
-            f.default_factory() if f.default_factory is not dataclasses.MISSING else dataclasses.MISSING
-        )
-        specs.append(_schema_field(f.name, hints.get(f.name, Any), default))
-    schema = make_dataclass(f"{config_cls.__name__}Schema", specs)
-    schema.__doc__ = f"Hydra schema of {kind}={name}: `name` plus the fields of {config_cls.__qualname__}."
-    return schema
+    return schema_of(config_cls, f"{config_cls.__name__}Schema", extra=(("name", str, field(default=name)),),
+                     doc=f"Hydra schema of {kind}={name}: `name` plus the fields of {config_cls.__qualname__}.")
 
 
 def schema_from_constructor(kind: str, name: str, cls: type) -> type:
     """A Hydra schema with ``name`` plus every keyword argument of ``cls.__init__`` (defaults included)."""
-    hints = typing.get_type_hints(cls.__init__)
-    specs = [("name", str, field(default=name))]
-    for param in inspect.signature(cls.__init__).parameters.values():
-        if param.name == "self" or param.kind in (param.VAR_POSITIONAL, param.VAR_KEYWORD):
-            continue
-        specs.append(_schema_field(param.name, hints.get(param.name, Any), param.default))
-    schema = make_dataclass(f"{cls.__name__}DomainSchema", specs)
-    schema.__doc__ = f"Hydra schema of {kind}={name}: `name` plus the keyword arguments of {cls.__qualname__}."
-    return schema
+    return schema_of(cls, f"{cls.__name__}DomainSchema", extra=(("name", str, field(default=name)),),
+                     doc=f"Hydra schema of {kind}={name}: `name` plus the keyword arguments of {cls.__qualname__}.")
 
 
 @dataclass

@@ -4,8 +4,6 @@ and heatmap PNGs over the RGB images.
     python -m pipeline.eval_affordance checkpoint=<ckpt> dataset=data/affordance/heldout
 """
 import dataclasses
-import json
-import os
 from pathlib import Path
 from typing import Any
 
@@ -15,9 +13,8 @@ import torch
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
-import pipeline  # noqa: F401
-import pipeline.eval_detector  # noqa: F401  (registers ${dirname:})
-from pipeline.hydra_setup import write_config
+import pipeline  # noqa: F401  (registers ${dirname:})
+from pipeline.files import write_config, write_json_atomic
 
 
 @dataclasses.dataclass
@@ -51,9 +48,7 @@ def run(cfg) -> dict:
     results = evaluate_affordance(model, cfg.dataset, out_dir, rng, cfg.top_k, cfg.heatmap_frames, cfg.progress,
                                   cfg.check_labels)
     results |= {"checkpoint": str(cfg.checkpoint), "dataset": str(cfg.dataset)}
-    tmp = out_dir / f".metrics.json.tmp-{os.getpid()}"
-    tmp.write_text(json.dumps(results, indent=1))
-    os.replace(tmp, out_dir / "metrics.json")
+    write_json_atomic(out_dir / "metrics.json", results, indent=1)
     pp = " ".join(f"{p}: {v['top5_success']:.3f}/{v['random_success']:.3f}"
                   for p, v in results["per_primitive"].items())
     print(f"top5_success={results['top5_success']:.3f} random_success={results['random_success']:.3f} "

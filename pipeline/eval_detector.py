@@ -12,8 +12,6 @@ one and pooled. Axes and origins are refined on each frame's depth (``refine.*``
 ``refine.enabled=false`` turns it off); ``*_head_only`` entries score the motion head's own outputs.
 """
 import dataclasses
-import json
-import os
 from pathlib import Path
 from typing import Any, Optional
 
@@ -23,8 +21,8 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 
 import pipeline  # noqa: F401
-from pipeline.hydra_setup import dataclass_with_tuples, write_config
-from pipeline.train_detector import ModelSchema, RefineSchema, model_config, refine_config
+from pipeline.files import write_config, write_json_atomic
+from pipeline.schemas import ModelSchema, RefineSchema, dataclass_with_tuples, model_config, refine_config
 
 
 @dataclasses.dataclass
@@ -47,8 +45,6 @@ class EvalDetectorSchema:
 
 
 ConfigStore.instance().store(name="eval_detector_schema", node=EvalDetectorSchema)
-if not OmegaConf.has_resolver("dirname"):
-    OmegaConf.register_new_resolver("dirname", lambda p: str(Path(str(p)).parent))
 
 
 def render_real(asset: Path, out_dir: Path, image_size: int, configs: int, views: int, seed: int,
@@ -82,7 +78,7 @@ def run(cfg) -> dict:
     from perception.detector.metrics import opd_metrics
 
     torch.set_num_threads(int(cfg.num_threads))
-    expected = model_config(cfg) if cfg.model is not None else None
+    expected = model_config(cfg.model) if cfg.model is not None else None
     ckpt = load_checkpoint(cfg.checkpoint, expected, cfg.device)
     model = detector_from(ckpt, cfg.checkpoint, cfg.device)
     step, camera = ckpt["step"], training_camera(ckpt)
@@ -119,9 +115,7 @@ def run(cfg) -> dict:
     if real:
         results["real"] = {"pooled": opd_metrics(pooled_gt, pooled_pred),
                            "pooled_head_only": opd_metrics(pooled_gt, head_only(pooled_pred)), **real}
-    tmp = out_dir / f".metrics.json.tmp-{os.getpid()}"
-    tmp.write_text(json.dumps(results, indent=1))
-    os.replace(tmp, out_dir / "metrics.json")
+    write_json_atomic(out_dir / "metrics.json", results, indent=1)
     line = lambda m: " ".join(f"{k}={m[k]:.3f}" for k in ("PDet", "M", "MA", "MAO"))  # noqa: E731
     for path, m in results.get("heldout_splits", {}).items():
         print(f"held-out split {path}: {line(m)}")

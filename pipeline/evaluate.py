@@ -13,10 +13,8 @@ config into the same dir (``hydra.run.dir=<dir>``) resumes from there. The run d
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import math
-import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -28,6 +26,7 @@ from tqdm import tqdm
 
 from pipeline.builders import ConfigError, Experiment, build_experiment
 from pipeline.config_schema import register_configs
+from pipeline.files import config_fingerprint, prepare_run_dir, write_json_atomic
 from planning.core.belief import ParticleBelief
 from planning.core.simulate import run_episode
 
@@ -35,9 +34,6 @@ RESULTS_FILE = "results.json"
 CONFIG_FILE = "config.yaml"
 EPISODES_FILE = "episodes.jsonl"
 STREAMS = ("world", "agent", "initial_belief")
-# Settings that do not change episode i's numbers: display, resuming, paths, and the episode count
-# (episode i depends only on (seed, i), so `episodes=200` into a 100-episode run dir runs only 100 more).
-_NOT_FINGERPRINTED = ("progress", "resume", "paths", "episodes")
 
 register_configs()
 
@@ -81,50 +77,6 @@ def validate(cfg: DictConfig) -> Experiment:
     return build_experiment(cfg)
 
 
-def config_fingerprint(resolved: dict[str, Any]) -> str:
-    """A hash of the settings that determine each episode's numbers (see ``_NOT_FINGERPRINTED``)."""
-    relevant = {k: v for k, v in resolved.items() if k not in _NOT_FINGERPRINTED}
-    return hashlib.sha256(json.dumps(relevant, sort_keys=True, default=str).encode()).hexdigest()[:16]
-
-
-def _write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp.{os.getpid()}")
-    with open(tmp, "w") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
-def _load_finished(path: Path, fingerprint: str) -> dict[int, dict[str, Any]]:
-    """Finished episodes recorded by an earlier run of the same config; a torn last line is ignored."""
-    finished: dict[int, dict[str, Any]] = {}
-    if not path.exists():
-        return finished
-    for line in path.read_text().splitlines():
-        try:
-            record = json.loads(line)
-        except json.JSONDecodeError:
-            continue  # a job killed mid-write leaves at most one partial line
-        if record.get("fingerprint") == fingerprint and record.get("episode", -1) >= 0:
-            finished[record["episode"]] = record
-    return finished
-
-
-def _prepare_run_dir(out: Path, cfg: DictConfig, fingerprint: str) -> dict[int, dict[str, Any]]:
-    """Write the resolved config into ``out`` and return the episodes an earlier run there finished.
-
-    The log is rewritten with only the records kept, so nothing is ever appended to a torn line or to
-    another config's records.
-    """
-    out.mkdir(parents=True, exist_ok=True)
-    _write_atomic(out / CONFIG_FILE, OmegaConf.to_yaml(cfg, resolve=True))
-    finished = _load_finished(out / EPISODES_FILE, fingerprint) if cfg.resume else {}
-    kept = "".join(json.dumps({**finished[i], "fingerprint": fingerprint}) + "\n" for i in sorted(finished))
-    _write_atomic(out / EPISODES_FILE, kept)
-    return finished
-
-
 def summarize(records: list[dict[str, Any]]) -> dict[str, Any]:
     """Mean and standard error of the discounted returns, with per-episode lists and totals."""
     returns = [r["discounted_return"] for r in records]
@@ -162,7 +114,7 @@ def run(cfg: DictConfig, output_dir: str | Path | None = None) -> dict[str, Any]
     resolved = OmegaConf.to_container(cfg, resolve=True)
     fingerprint = config_fingerprint(resolved)
     out = Path(output_dir) if output_dir is not None else None
-    finished = _prepare_run_dir(out, cfg, fingerprint) if out is not None else {}
+    finished = prepare_run_dir(out, cfg, fingerprint, cfg.resume, CONFIG_FILE, EPISODES_FILE) if out is not None else {}
     log = open(out / EPISODES_FILE, "a") if out is not None else None
     label = f"{experiment.solver_name} on {experiment.domain_name}"
     try:
@@ -198,7 +150,7 @@ def run(cfg: DictConfig, output_dir: str | Path | None = None) -> dict[str, Any]
         "config": resolved,
     }
     if out is not None:
-        _write_atomic(out / RESULTS_FILE, json.dumps(results, indent=2) + "\n")
+        write_json_atomic(out / RESULTS_FILE, results)
     return results
 
 

@@ -2,13 +2,17 @@
 
     python -m pipeline.plan task=open_drawer solver=strug episodes=10
     python -m pipeline.plan -m task=shelf,open_drawer,open_door solver=random,pomcp,pomcpow,strug
-    python -m pipeline.plan belief=detector detector_checkpoint=<ckpt>   # the trained detector's belief
+    python -m pipeline.plan belief=detector detector.checkpoint=<ckpt>   # the trained detector's belief
+    python -m pipeline.plan belief=<belief file or the belief stage's folder>   # beliefs built beforehand
 
 Each episode builds a held-out object of the task's family, views it, builds the belief, plans with the
 solver on the belief's particles (kinematic backend), executes each action in SAPIEN physics on the true
-object and updates the belief on the camera's cloud. Writes ``episodes.jsonl`` (resumable: finished
-episodes of the same config are kept), ``results.json`` (the evaluate stage's keys, so ``pipeline.table``
-reads it) and ``config.yaml``.
+object and updates the belief on the camera's cloud. ``belief`` is ``oracle`` (truth plus structured
+errors), ``detector`` (``detector.*``: the belief stage's settings, views from the execution camera) or a
+belief file of ``pipeline.belief``: every episode then runs on the file's object with its particles, the
+execution camera at its view 0; a folder of belief files gives episode e its e-th file (name order).
+Writes ``episodes.jsonl`` (resumable: finished episodes of the same config are kept), ``results.json`` (the
+evaluate stage's keys, so ``pipeline.table`` reads it) and ``config.yaml``.
 """
 # No ``from __future__ import annotations``: the schemas are pickled into joblib workers.
 import dataclasses
@@ -27,10 +31,9 @@ from tqdm import tqdm
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
 from pipeline.config_schema import register_configs
-from pipeline.evaluate import _load_finished, _write_atomic, config_fingerprint
-from pipeline.belief import BeliefSchema
-from pipeline.hydra_setup import dataclass_with_tuples, schema_of
-from pipeline.train_detector import NoiseSchema, RefineSchema
+from pipeline.files import config_fingerprint, prepare_run_dir, resolve_checkpoint, write_json_atomic
+from pipeline.schemas import (CameraSchema, DetectorBeliefSchema, dataclass_with_tuples, detector_belief_config,
+                              schema_of)
 from perception.belief.oracle import OracleConfig
 from perception.observation.likelihood import ObservationModelConfig
 from perception.world.camera import CameraConfig
@@ -40,7 +43,6 @@ from robot.experiment import EpisodeSetupConfig, PerceptionMiss, setup_episode
 from planning.solvers.registry import make_solver, solver_config
 
 log = logging.getLogger(__name__)
-CameraSchema = schema_of(CameraConfig, "CameraSchema", __name__)
 OracleSchema = schema_of(OracleConfig, "OracleSchema", __name__)
 DomainSchema = schema_of(ManipulationConfig, "DomainSchema", __name__)
 ObservationSchema = schema_of(ObservationModelConfig, "ObservationSchema", __name__)
@@ -55,16 +57,12 @@ class PlanSchema:
     episodes: int = 10
     seed: int = 0
     object_seed: int = _SETUP.object_seed
-    belief: str = _SETUP.belief
-    detector_checkpoint: Optional[str] = None
+    belief: str = _SETUP.belief  # oracle | detector | a belief file of pipeline.belief, or a folder of them
     affordance_checkpoint: Optional[str] = None  # a U-Net run dir or step file: biases the pulls' grasps
     device: str = "cpu"
     draw_episodes: int = 1  # episode_<e>.png (renders before/after each action, belief) for the first episodes
-    belief_views: int = 3  # belief=detector: head-camera views (view 0 is the execution camera)
-    noise: NoiseSchema = dataclasses.field(default_factory=NoiseSchema)  # belief=detector: the detector noise
-    refine: RefineSchema = dataclasses.field(default_factory=RefineSchema)  # belief=detector: axis refinement
-    belief_config: BeliefSchema = dataclasses.field(default_factory=BeliefSchema)  # belief=detector: BeliefConfig
-    num_particles: int = OracleConfig.num_particles
+    detector: DetectorBeliefSchema = dataclasses.field(default_factory=DetectorBeliefSchema)  # belief=detector
+    num_particles: int = OracleConfig.num_particles  # belief=oracle or detector (over detector.belief.num_particles)
     camera: CameraSchema = dataclasses.field(default_factory=CameraSchema)
     oracle: OracleSchema = dataclasses.field(default_factory=OracleSchema)
     domain: DomainSchema = dataclasses.field(default_factory=DomainSchema)
@@ -82,26 +80,57 @@ ConfigStore.instance().store(name="plan_schema", node=PlanSchema)
 
 def _setup_config(c: dict) -> EpisodeSetupConfig:
     oracle = dataclass_with_tuples(OracleConfig, {**c["oracle"], "num_particles": c["num_particles"]})
-    return EpisodeSetupConfig(c["object_seed"], c["belief"], dataclass_with_tuples(CameraConfig, c["camera"]), oracle)
+    source = c["belief"] if c["belief"] in ("oracle", "detector") else "detector"  # a file: a detector belief
+    return EpisodeSetupConfig(c["object_seed"], source, dataclass_with_tuples(CameraConfig, c["camera"]), oracle)
 
 
 def _grasp_scorer(c: dict):
     if not c.get("affordance_checkpoint"):
         return None
     from perception.affordance.train import load_affordance
-    from pipeline.belief import resolve_checkpoint
     from robot.affordance_scores import point_scores
 
-    model = load_affordance(resolve_checkpoint(c["affordance_checkpoint"]), device=c["device"])
+    checkpoint = resolve_checkpoint(c["affordance_checkpoint"], "affordance", "affordance_checkpoint")
+    model = load_affordance(checkpoint, device=c["device"])
     return lambda frame, belief: point_scores(model, frame, belief)
 
 
-def _belief_builder(c: dict):
-    if c["belief"] != "detector":
+def _belief_source(c: dict):
+    """What gives the episodes their beliefs: None (the oracle), a ``DetectorBelief`` or the belief files
+    (a list; one file serves every episode, a folder's files one episode each)."""
+    if c["belief"] == "oracle":
         return None
-    from pipeline.belief import detector_belief_builder  # the detector path needs torch and a checkpoint
+    if c["belief"] == "detector":  # the detector path needs torch and a checkpoint
+        from perception.belief.detector_source import DetectorBelief
 
-    return detector_belief_builder(c)
+        if not c["detector"]["checkpoint"]:
+            raise ValueError("belief=detector needs detector.checkpoint=<step_XXXXXXX.pt or a training run dir>")
+        checkpoint = resolve_checkpoint(c["detector"]["checkpoint"], "detector", "detector.checkpoint")
+        return DetectorBelief(checkpoint, detector_belief_config(c["detector"], c["num_particles"]), c["device"])
+    from perception.belief.belief_file import belief_files
+
+    files = belief_files(c["belief"])
+    if Path(c["belief"]).is_dir() and len(files) < c["episodes"]:
+        raise ValueError(f"belief={c['belief']} holds {len(files)} belief files but episodes={c['episodes']} "
+                         "needs one each (the belief stage's num_objects), or pass one file for every episode")
+    return files if Path(c["belief"]).is_dir() else files * c["episodes"]
+
+
+def _episode_belief(source, episode: int):
+    """(belief builder, object folder) of ``episode``: with belief files, the file's belief and object, the
+    execution camera put at the file's view 0; otherwise ``source`` and None (the generated object)."""
+    if not isinstance(source, list):
+        return source, None
+    from perception.belief.belief_file import load_belief_file
+    from robot.judge import camera_pose
+
+    loaded = load_belief_file(source[episode])
+
+    def builder(world, camera, rng):
+        camera.set_pose(camera_pose(loaded.belief.extrinsics[0]))
+        return loaded.belief
+
+    return builder, loaded.object_folder
 
 
 def solver_settings(c: dict) -> tuple[str, dict]:
@@ -114,14 +143,15 @@ def solver_settings(c: dict) -> tuple[str, dict]:
     return name, solver
 
 
-def run_one(c: dict, episode: int, builder, scorer=None, out: Path | None = None) -> dict[str, Any]:
-    """Episode ``episode`` as a JSON-ready record."""
+def run_one(c: dict, episode: int, source, scorer=None, out: Path | None = None) -> dict[str, Any]:
+    """Episode ``episode`` as a JSON-ready record; ``source``: what ``_belief_source`` gives."""
     setup_rng = np.random.default_rng(np.random.SeedSequence([c["seed"], episode, 0]))
     agent_rng = np.random.default_rng(np.random.SeedSequence([c["seed"], episode, 1]))
     domain_cfg = dataclass_with_tuples(ManipulationConfig, {**c["domain"], "task": c["task"]})
+    builder, folder = _episode_belief(source, episode)
     try:
         ep = setup_episode(c["task"], episode, _setup_config(c), domain_cfg, Path(c["objects_dir"]), setup_rng, builder,
-                           scorer)
+                           scorer, folder)
     except PerceptionMiss as err:
         log.warning("episode %d: %s (recorded as a perception miss, return 0)", episode, err)
         return {"episode": episode, "perception_miss": True, "discounted_return": 0.0, "undiscounted_return": 0.0,
@@ -164,21 +194,17 @@ def summarize(records: list[dict]) -> dict[str, Any]:
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Run (or finish) ``cfg.episodes`` judged episodes and write the results under ``cfg.out_dir``."""
     c = OmegaConf.to_container(cfg, resolve=True)
-    fingerprint = config_fingerprint({k: v for k, v in c.items() if k not in ("out_dir", "objects_dir", "draw_episodes")})
+    fingerprint = config_fingerprint(c, exclude=("out_dir", "objects_dir", "draw_episodes"))
     out = Path(c["out_dir"])
-    out.mkdir(parents=True, exist_ok=True)
-    _write_atomic(out / "config.yaml", OmegaConf.to_yaml(cfg, resolve=True))
-    finished = _load_finished(out / "episodes.jsonl", fingerprint) if c["resume"] else {}
-    _write_atomic(out / "episodes.jsonl", "".join(json.dumps({**finished[i], "fingerprint": fingerprint}) + "\n"
-                                                  for i in sorted(finished)))
-    builder, scorer = _belief_builder(c), _grasp_scorer(c)
+    finished = prepare_run_dir(out, cfg, fingerprint, c["resume"])
+    source, scorer = _belief_source(c), _grasp_scorer(c)
     label = f"{c['solver']['name']} on {c['task']}"
     with open(out / "episodes.jsonl", "a") as logf, tqdm(total=c["episodes"], initial=len(finished), desc=label,
                                                          unit="ep", disable=not c["progress"], file=sys.stderr) as bar:
         for e in range(c["episodes"]):
             if e in finished:
                 continue
-            finished[e] = run_one(c, e, builder, scorer, out)
+            finished[e] = run_one(c, e, source, scorer, out)
             logf.write(json.dumps({**finished[e], "fingerprint": fingerprint}) + "\n")
             logf.flush()
             bar.update(1)
@@ -187,7 +213,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     results = {"domain": c["task"], "solver": c["solver"]["name"], "episodes": c["episodes"], "seed": c["seed"],
                "num_sims": c["solver"].get("num_sims"), "belief": c["belief"], **summarize(records),
                "fingerprint": fingerprint, "config": c}
-    _write_atomic(out / "results.json", json.dumps(results, indent=2) + "\n")
+    write_json_atomic(out / "results.json", results)
     log.info("%s: mean %.2f +- %.2f, success %.2f, drag %.2f, decision %.2f s", label, results["mean"],
              results["stderr"], results["success_rate"], results["drag_rate"], results["mean_decision_seconds"])
     return results

@@ -8,7 +8,6 @@
 # string annotations could not be resolved.
 import dataclasses
 import logging
-import os
 import time
 from pathlib import Path
 from typing import Any, Optional
@@ -19,7 +18,8 @@ from omegaconf import MISSING, OmegaConf
 from tqdm import tqdm
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
-from pipeline.hydra_setup import dataclass_with_tuples, schema_of
+from pipeline.files import write_config
+from pipeline.schemas import CameraSchema, ObjectSchema, SceneSchema, dataclass_with_tuples
 from perception.assets.layout import GeneratorConfig
 from perception.dataset.render_job import RenderJob, render_shard
 from perception.dataset.laps import Laps
@@ -31,22 +31,7 @@ from perception.world.scene import SceneConfig
 log = logging.getLogger(__name__)
 
 
-GeneratorSchema = schema_of(GeneratorConfig, "GeneratorSchema", __name__)
-CameraSchema = schema_of(CameraConfig, "CameraSchema", __name__)
-SceneSchema = schema_of(SceneConfig, "SceneSchema", __name__)
-
-
 _JOB = RenderJob()  # the job defaults live in the library dataclass only
-
-
-@dataclasses.dataclass
-class ObjectSchema:
-    name: str = MISSING
-    source: str = "generated"  # generated | partnet_mobility
-    seed: int = _JOB.object_seed
-    path: Optional[str] = None
-    density: float = SceneConfig.density
-    generator: GeneratorSchema = dataclasses.field(default_factory=GeneratorSchema)
 
 
 @dataclasses.dataclass
@@ -109,10 +94,7 @@ def run(cfg) -> dict:
     if any(not 0 <= s < job.num_shards for s in shards):
         raise ValueError(f"shard={cfg.shard} is outside 0..{job.num_shards - 1} (num_shards={job.num_shards})")
     update_manifest(out_dir, job.as_dict(), job.num_shards)  # fails early on a config mismatch
-    config_file = out_dir / "render_config.yaml"
-    tmp = config_file.with_name(f".render_config.yaml.tmp-{os.getpid()}")
-    tmp.write_text(OmegaConf.to_yaml(cfg, resolve=True))
-    os.replace(tmp, config_file)
+    write_config(cfg, out_dir, "render_config.yaml")
     todo = [s for s in shards if not is_complete(out_dir, s)]
     skipped = [s for s in shards if s not in todo]
     frames = sum(len(job.shard_objects(s)) for s in todo) * job.configs * job.views

@@ -9,11 +9,12 @@ the overrides under ``stages.<name>`` plus the links to the stages before it. A 
 ``data/pipeline/<stage>_<hash>`` with the hash of its resolved config (upstream folders included, so a
 change upstream rebuilds everything after it); a folder holding ``stage_complete.json`` is reused as it is,
 and an interrupted stage resumes inside its folder (shards, checkpoints, episodes are all resumable).
+The plan stage plans on the belief stage's output folder (``belief=<folder>``: episode e on its e-th belief
+file, so ``stages.belief``'s ``num_objects`` must cover ``stages.plan``'s ``episodes``).
 Ends with ``summary.json`` (per stage: seconds or reused; the plan's success, return, steps) and prints it.
 """
 # No ``from __future__ import annotations``: Hydra reads the schema annotations at runtime.
 import dataclasses
-import hashlib
 import json
 import logging
 import time
@@ -26,7 +27,8 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
-from robot.experiment import TASK_FAMILY
+from pipeline.files import config_hash, write_json_atomic
+from robot.tasks import get_task
 
 log = logging.getLogger(__name__)
 MARKER = "stage_complete.json"
@@ -52,7 +54,7 @@ def stage_hash(cfg: DictConfig) -> str:
     c = OmegaConf.to_container(cfg, resolve=True)
     for key in ("out_dir", "progress", "hydra"):
         c.pop(key, None)
-    return hashlib.sha256(json.dumps(c, sort_keys=True, default=str).encode()).hexdigest()[:12]
+    return config_hash(c, length=12)
 
 
 def run_stage(name: str, config_name: str, overrides: list[str], root: Path, fn) -> tuple[Path, dict]:
@@ -69,10 +71,7 @@ def run_stage(name: str, config_name: str, overrides: list[str], root: Path, fn)
     result = fn(cfg)
     record = {"seconds": time.perf_counter() - start, "out_dir": str(out), "reused": False,
               "result": json.loads(json.dumps(result, default=str))}
-    out.mkdir(parents=True, exist_ok=True)
-    tmp = out / (MARKER + ".tmp")
-    tmp.write_text(json.dumps(record, indent=2) + "\n")
-    tmp.replace(marker)
+    write_json_atomic(marker, record)
     return out, record
 
 
@@ -81,7 +80,7 @@ def run(cfg: DictConfig) -> dict:
 
     root = Path(cfg.out_dir)
     s = {k: list(v) for k, v in OmegaConf.to_container(cfg.stages, resolve=True).items()}
-    family = TASK_FAMILY[cfg.task]
+    family = get_task(cfg.task).family
     summary: dict[str, Any] = {"task": cfg.task, "planner": cfg.planner, "stages": {}}
     device = [f"device={cfg.device}"]
     data, rec = run_stage("render", "render", s.get("render", []), root, render.run)
@@ -95,11 +94,11 @@ def run(cfg: DictConfig) -> dict:
     aff, rec = run_stage("train_affordance", "train_affordance",
                          s.get("train_affordance", []) + device + [f"dataset={inter}"], root, train_affordance.run)
     summary["stages"]["train_affordance"] = rec
-    bel, rec = run_stage("belief", "belief", s.get("belief", []) + device + [f"checkpoint={ckpt}", f"object={family}"],
-                         root, belief.run)
+    bel, rec = run_stage("belief", "belief", s.get("belief", []) + device + [
+        f"detector.checkpoint={ckpt}", f"object={family}", f"objects_dir={root / 'belief_objects'}"], root, belief.run)
     summary["stages"]["belief"] = rec
     planned, rec = run_stage("plan", "plan", s.get("plan", []) + [
-        f"task={cfg.task}", f"solver={cfg.planner}", "belief=detector", f"detector_checkpoint={ckpt}",
+        f"task={cfg.task}", f"solver={cfg.planner}", f"belief={bel}",
         f"affordance_checkpoint={aff}", f"device={cfg.device}",
         f"objects_dir={root / 'objects'}"], root, plan.run)
     summary["stages"]["plan"] = rec
@@ -107,7 +106,7 @@ def run(cfg: DictConfig) -> dict:
     summary["plan"] = {k: results[k] for k in ("mean", "stderr", "success_rate", "drag_rate", "mean_steps",
                                                 "mean_decision_seconds", "perception_misses", "episodes")}
     summary["pictures"] = sorted(str(p) for p in list(planned.glob("episode_*.png")) + list(bel.glob("*.png")))
-    (root / "summary.json").write_text(json.dumps(summary, indent=2, default=str) + "\n")
+    write_json_atomic(root / "summary.json", json.loads(json.dumps(summary, default=str)))
     lines = [f"{n:22s} " + ("reused" if r["reused"] else "%.1f s" % r["seconds"]) for n, r in summary["stages"].items()]
     print("\n".join(["pipeline.run summary (" + str(root) + ")"] + lines))
     print(f"plan: {cfg.planner} on {cfg.task}: return {results['mean']:.2f} +- {results['stderr']:.2f}, success "

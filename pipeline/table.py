@@ -26,9 +26,11 @@ from pathlib import Path
 from typing import Sequence
 
 from pipeline.hydra_setup import REPO_ROOT
+from robot.tasks import TASKS
 
 SOLVER_ORDER = ("random", "pomcp", "pomcpow", "entropy_regularized", "active_learning", "strug")
-DOMAIN_ORDER = ("tiger", "extended_tiger", "lightdark1d", "lightdark2d", "shelf", "open_drawer", "open_door")
+DOMAIN_ORDER = ("tiger", "extended_tiger", "lightdark1d", "lightdark2d") + tuple(TASKS)
+"""Table I's columns: the toy domains, then the manipulation tasks in registry order."""
 DEFAULT_OUT_DIR = REPO_ROOT / "data" / "tables"
 RESULTS_FILE = "results.json"
 _REQUIRED = ("domain", "solver", "episodes", "mean", "stderr")

@@ -14,12 +14,11 @@ from omegaconf import MISSING, OmegaConf
 import pipeline  # noqa: F401
 from perception.affordance.model import UNetConfig
 from perception.affordance.train import AffordanceTrainConfig
-from pipeline.hydra_setup import schema_of, write_config
+from pipeline.files import write_config
+from pipeline.schemas import schema_of
 
 UNetSchema = schema_of(UNetConfig, "UNetSchema", __name__)
 AffordanceTrainSchema = schema_of(AffordanceTrainConfig, "AffordanceTrainSchema", __name__)
-for _s in (UNetSchema, AffordanceTrainSchema):
-    _s.__module__ = __name__
 
 
 @dataclasses.dataclass

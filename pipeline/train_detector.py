@@ -18,24 +18,14 @@ from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
-from pipeline.hydra_setup import schema_of, write_config
-from perception.detector.config import DetectorConfig, NoiseConfig, TrainConfig
-from perception.detector.refine import RefineConfig
+from pipeline.files import write_config
+from pipeline.schemas import ModelSchema, model_config, schema_of
+from perception.detector.config import TrainConfig
 
 log = logging.getLogger(__name__)
 
 
-ModelSchema = schema_of(DetectorConfig, "ModelSchema", __name__, (("name", str, dataclasses.field(default=MISSING)),))
 TrainSchema = schema_of(TrainConfig, "TrainSchema", __name__)
-NoiseSchema = schema_of(NoiseConfig, "NoiseSchema", __name__)
-RefineSchema = schema_of(RefineConfig, "RefineSchema", __name__)
-
-
-def refine_config(node) -> RefineConfig:
-    """The library ``RefineConfig`` of a composed ``refine`` node (a dict or DictConfig; None: defaults)."""
-    values = {} if node is None else (node if isinstance(node, dict) else OmegaConf.to_container(node, resolve=True))
-    values = {k: tuple(v) if isinstance(v, list) else v for k, v in dict(values).items()}  # handle_offset
-    return RefineConfig(**(dataclasses.asdict(RefineConfig()) | values))
 
 
 @dataclasses.dataclass
@@ -58,13 +48,6 @@ def register_schemas() -> None:
 register_schemas()
 
 
-def model_config(cfg) -> DetectorConfig:
-    """The library ``DetectorConfig`` of the composed ``model`` group (its ``name`` is only a label)."""
-    values = OmegaConf.to_container(cfg.model, resolve=True)
-    values.pop("name", None)
-    return DetectorConfig(**values)
-
-
 def run(cfg) -> dict:
     """Train up to ``train.steps`` (resuming from ``out_dir``); returns the training summary."""
     from perception.detector.train import train_detector
@@ -74,7 +57,7 @@ def run(cfg) -> dict:
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "train_config.yaml")
     train_cfg = TrainConfig(**OmegaConf.to_container(cfg.train, resolve=True))
-    summary = train_detector(cfg.dataset, out_dir, model_config(cfg), train_cfg, cfg.device, cfg.progress)
+    summary = train_detector(cfg.dataset, out_dir, model_config(cfg.model), train_cfg, cfg.device, cfg.progress)
     print(f"trained to step {summary['step']} in {summary['seconds']:.1f} s; checkpoint {summary['checkpoint']}")
     return summary
 

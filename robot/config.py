@@ -8,8 +8,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from planning.core.pomdp import validate_horizon
+from robot.tasks import TASKS
 
-TASKS = ("shelf", "open_drawer", "open_door")
 BACKENDS = ("kinematic", "physics")
 GRAVITY = 9.81
 
@@ -19,55 +19,45 @@ class ManipulationConfig:
     """Task and controller constants of the manipulation domains (forces N, lengths m)."""
 
     task: str = "open_drawer"
-    """shelf / open_drawer / open_door."""
+    """A name in ``robot.tasks.TASKS`` (shelf / open_drawer / open_door)."""
     target_link: int = 0
-    """Candidate link closing the target compartment (ignored for shelf)."""
+    """Candidate link closing the target compartment (ignored by a task without target, e.g. shelf)."""
     pull_distance: float = 0.05
     """How far a pull / push drags its grasp point, m: enough to see the joint, far below base_limit."""
     pull_force: float = 15.0
     """Force limit of the hand during pulls, N: below the lightest generated cabinet's sliding friction (4.2 kg
-    x 0.5 x g = 20.6 N), so a pull never drags the base. At 30 N, pulls near a door's hinge slid light
-    cabinets by ~3 cm in the judge, every particle's predicted cloud missed by that much, and the update
-    favoured whichever hypothesis moved most (a drawer slide on a door: the -10s of the first open_door run);
-    15 N still opens generated doors by 0.14-0.28 rad and drawers by ~5 cm per pull (held at 0.5 N m)."""
+    x 0.5 x g = 20.6 N), so a pull never drags the base, yet it still opens generated doors and drawers held
+    at 0.5 N m (measured: docs/results.md, "Why the defaults are what they are")."""
     open_force: float = 300.0
     """Force limit of the Open controllers' arm, N: far above any generated cabinet's sliding friction
-    (20-75 N), so a wrong trajectory drags the base; at 200 N the judge drags the same 24 of the 108 benchmark
-    cases (was 150 N on a soft spring, which dragged a base past 0.1 m only 60-90 degrees off)."""
+    (20-75 N), so a wrong trajectory drags the base (history: docs/results.md)."""
     open_stiffness: float = 10000.0
-    """Stiffness of the Open controllers' arm, N/m: a stiff trajectory, not a soft spring (its lag at a 30-60 N
-    friction load is 3-6 mm; the pulls keep ``DragConfig``'s 2000 N/m). The stiffest the explicit 1/240 s
-    step integrates on the lightest generated door (0.12 kg, grasped at its face centre: k dt^2 / m_eff ~ 1.1;
-    at 20000 N/m it alternates step to step with a growing amplitude). 8000 / 20000 N/m agree with the
-    judge within a case of 10000. Unstable at the physics backend's optional 1/60 s step."""
+    """Stiffness of the Open controllers' arm, N/m: a stiff trajectory, not a soft spring (the pulls keep
+    ``DragConfig``'s 2000 N/m); about the stiffest the explicit 1/240 s step integrates on the lightest
+    generated door (k dt^2 / m_eff ~ 1.1), hence unstable at the physics backend's optional 1/60 s step
+    (measured: docs/results.md)."""
     open_damping: float = 30.0
-    """Damping of the Open controllers' arm, N s/m: 50 made that lightest door alternate step to step
-    (c dt / m_eff ~ 1.3); 30 keeps it below 1."""
+    """Damping of the Open controllers' arm, N s/m: keeps c dt / m_eff below 1 on the lightest generated door,
+    so the explicit step does not alternate (docs/results.md)."""
     open_rotational_stiffness: float = 300.0
     """Rotational stiffness of the Open controllers' grasp, N m/rad (0: a point grasp): an arm holds the handle
-    and turns it with the hypothesis. With a point grasp the cabinet yawed about the handle and absorbed a
-    wrong drawer trajectory (a 40-degree tilt moved the base 0.05-0.08 m, ~0.45 x the deviation); held, it
-    slides by the deviation less 1-5 cm. About the grasped link's own hinge the gain is capped for the link's
-    inertia (``perception.world.gripper.HINGE_STIFFNESS_STEP``). Kinematic-backend outcome agreement over the
-    216 benchmark cases (drawers/doors seeds 0-6): 0.88 / 0.926 / 0.90 at 100 / 300 / 1000 N m/rad."""
+    and turns it with the hypothesis, so the cabinet cannot yaw about the handle and absorb a wrong trajectory.
+    About the grasped link's own hinge the gain is capped for the link's inertia
+    (``perception.world.gripper.HINGE_STIFFNESS_STEP``). Chosen on backend agreement: docs/results.md."""
     open_rotational_damping: float = 1.0
     """Rotational damping of the Open controllers' grasp, N m s/rad."""
     open_torque: float = 80.0
-    """Torque limit of the Open controllers' grasp, N m (a strong arm's shoulder joint): at 20 N m the heavier
-    drawers 4/5 cabinets still yawed 7-12 degrees under a tilted drawer trajectory, at 80 N m 3-6. Outcome
-    agreement over the 216 benchmark cases at 20 / 40 / 80 N m: kinematic 0.912 / 0.926 / 0.926, physics
-    0.940 / 0.963 / 0.954 (40 and 80 differ by two cases)."""
+    """Torque limit of the Open controllers' grasp, N m (a strong arm's shoulder joint): enough that a tilted
+    drawer trajectory yaws even the heavier cabinets only a few degrees (measured: docs/results.md)."""
     hold_force: float = 0.5
     """Limit of the drive that holds each joint of the judged world still, N (drawers) / N m (doors): the
     judge's ``judge.JUDGE_SCENE.hold_force_limit``, a world constant like gravity. A pull moves a part only
     where its force beats it (``kinematics.compliant_pull``)."""
     joint_friction: float = 0.02
     """Effective friction coefficient of the judged world's joints: a pulled joint also resists with this
-    times the force it bears. The world's PhysX coefficient is 0.05 (``SceneConfig.joint_friction``), but its
-    effect on pulls is smaller: 15 N pulled 6.6 cm from a door's hinge (0.99 N m against the 0.5 N m hold)
-    turns it 0.03 rad in the judge, 0.53 rad with the world's friction off (the frictionless model: 0.534).
-    Fit on the doors seeds 0-3 pulls (15 grasps x 3 pulls x 12 links, not Table I's held-out objects): mean
-    |judge - model| 0.0055 / 0.0034 / 0.0055 / 0.017 rad at 0 / 0.02 / 0.03 / 0.05."""
+    times the force it bears. Below the world's PhysX coefficient (0.05, ``SceneConfig.joint_friction``)
+    because PhysX's friction resists pulls less than this model's would at the same value; fit to judged
+    door pulls (docs/results.md)."""
     hold_gravity_factor: float = 1.5
     """The world raises a joint's holding limit to this multiple of its link's largest gravity load (so a flap
     stays where it is set): ``perception.world.scene.CabinetWorld``'s rule."""
@@ -76,19 +66,17 @@ class ManipulationConfig:
     and a link's observed face it gives the link's mass, hence a flap's weight and holding limit."""
     part_thickness: float = 0.0185
     """Thickness of a moving part behind its observed face, m: the mean of the generator's 0.012-0.025 m wall
-    (``GeneratorConfig.wall``), which a front view does not see. With it the observed faces of doors seeds 0-7
-    weigh 0.8-1.5x the true links (the face areas agree within 10%; the walls vary)."""
+    (``GeneratorConfig.wall``), which a front view does not see (checked against true link masses:
+    docs/results.md)."""
     base_mass: float = 6.5
-    """Mass of the object, kg: the median of the generated cabinets at the world's 250 kg/m^3 (4.2-15.3 kg over
-    drawers/doors seeds 0-3 and drawers 5); it sets the physics backend's weight on the table (was 12, a
-    0.6 x 0.5 x 0.8 m cabinet, which made that backend miss drags of light cabinets)."""
+    """Mass of the object, kg: the median of the generated cabinets at the world's 250 kg/m^3; it sets the
+    physics backend's weight on the table (history: docs/results.md)."""
     base_friction: float = 0.5
     """Sliding friction coefficient between base and table (the world's ``SceneConfig.friction``)."""
     slack: float = 0.04
-    """Deviation the hand absorbs without moving the base, m. With the stiff rigid-grasp Opens the judge's base
-    moves the kinematic deviation less a median 2 cm on drawers (seeds 0-3; 5 cm on the heavier seeds 4-6:
-    friction lag, a few degrees of yaw); 0.04 gave the best outcome-class agreement on both sets
-    (benchmarks/manipulation_backends.py; was 0.03 for the 2000 N/m Open spring, 0.01 before)."""
+    """Deviation the hand absorbs without moving the base, m: with the stiff rigid-grasp Opens the judge's base
+    moves the kinematic deviation less a few cm (friction lag, a little yaw); the value with the best
+    outcome-class agreement with the judge (benchmarks/studies/manipulation_backends.py; history: docs/results.md)."""
     base_limit: float = 0.1
     """Base motion that ends the episode with the failure reward, m (the paper's 0.1)."""
     open_fraction: float = 0.6
@@ -103,11 +91,12 @@ class ManipulationConfig:
     max_steps: int = 10
     backend: str = "kinematic"
     """Dynamics of pulls and Opens: ``kinematic`` (analytic, this module) or ``physics`` (each particle built as
-    a SAPIEN articulation, ``physics_backend``; 25-150x slower, see benchmarks/manipulation_backends.py)."""
+    a SAPIEN articulation, ``physics_backend``; one to two orders of magnitude slower:
+    benchmarks/studies/manipulation_backends.py, docs/results.md)."""
 
     def __post_init__(self) -> None:
         if self.task not in TASKS:
-            raise ValueError(f"ManipulationConfig.task={self.task!r}, expected one of {TASKS}")
+            raise ValueError(f"ManipulationConfig.task={self.task!r}, expected one of {tuple(TASKS)}")
         if self.backend not in BACKENDS:
             raise ValueError(f"ManipulationConfig.backend={self.backend!r}, expected one of {BACKENDS}")
         for name in ("pull_distance", "pull_force", "open_force", "open_stiffness", "base_mass", "base_limit",

@@ -45,6 +45,7 @@ from robot.config import ManipulationConfig
 from robot.controllers import OPENS, PULLS, drag_plan
 from robot.kinematics import PRISMATIC, REVOLUTE, compliant_pull, deviation, holding_limit, move
 from robot.model import ArticulatedModel, ActionSampler
+from robot.tasks import get_task
 
 
 class ManipulationPOMDP:
@@ -56,8 +57,9 @@ class ManipulationPOMDP:
                  grasp_scores: np.ndarray | None = None):
         """grasp_scores: optional (N,) affordance of each belief point; biases the pulls' grasp sampling."""
         self.config, self.model = config, ArticulatedModel(belief)
+        self.task = get_task(config.task)
         k = self.model.num_links
-        if config.task != "shelf" and not 0 <= config.target_link < k:
+        if self.task.has_target and not 0 <= config.target_link < k:
             raise ValueError(f"{config.task}: target_link={config.target_link} outside the belief's {k} links")
         self.info = DomainInfo(config.task, config.discount, config.max_steps, (-10.0, 10.0), True)
         options = ("Pick", "Place") + tuple(f"{c}:{j}" for j in range(k) for c in PULLS + tuple(OPENS))
@@ -103,11 +105,12 @@ class ManipulationPOMDP:
 
     def target_open(self, state) -> bool:
         """Whether the target compartment can take the object in ``state``."""
-        if self.config.task == "shelf":
+        if not self.task.has_target:
             return True
         i, q, k = state[0], state[1], self.config.target_link
         joint = self.model.joints[i][k]
-        return joint.upper > joint.lower and q[k] >= joint.lower + self.config.open_fraction * (joint.upper - joint.lower)
+        return joint.upper > joint.lower and self.task.target_open(q[k], joint.lower, joint.upper,
+                                                                    self.config.open_fraction)
 
     def step(self, state, action: Action, rng) -> StepResult:
         i, q, held, base, done = state

@@ -25,9 +25,7 @@ from perception.world.views import sample_view
 from robot.config import ManipulationConfig
 from robot.domain import ManipulationPOMDP
 from robot.judge import JUDGE_SCENE, SapienJudge, candidate_link_names
-
-TASK_FAMILY = {"shelf": "mixed", "open_drawer": "drawers", "open_door": "doors"}
-TASK_JOINT = {"open_drawer": "prismatic", "open_door": "revolute"}
+from robot.tasks import Task, get_task
 
 
 @dataclass(frozen=True)
@@ -63,18 +61,21 @@ class PerceptionMiss(RuntimeError):
     """The belief has no candidate link on the task's target (nothing to plan with)."""
 
 
-def object_description(task: str, seed: int, objects_dir: Path):
-    family = TASK_FAMILY[task]
-    return load_partnet_mobility(generate_object(GeneratorConfig(family=family), seed, objects_dir))
+def object_description(task: Task, seed: int, objects_dir: Path):
+    """The generated object of ``task``'s family with generator seed ``seed``, written under ``objects_dir``."""
+    return load_partnet_mobility(generate_object(GeneratorConfig(family=task.family), seed, objects_dir))
 
 
-def setup_episode(task: str, episode: int, setup: EpisodeSetupConfig, domain_config: ManipulationConfig,
+def setup_episode(task_name: str, episode: int, setup: EpisodeSetupConfig, domain_config: ManipulationConfig,
                   objects_dir: Path, rng: np.random.Generator, belief_builder=None,
-                  grasp_scorer=None) -> EpisodeSetup:
-    """Build everything episode ``episode`` needs; ``belief_builder(world, camera, rng) -> KinematicBelief``
-    replaces the oracle (the detector path supplies one); ``grasp_scorer(frame, belief) -> (N,)`` biases the
-    pulls' grasps (the affordance model)."""
-    desc = object_description(task, setup.object_seed + episode, objects_dir)
+                  grasp_scorer=None, object_folder: Path | None = None) -> EpisodeSetup:
+    """Build everything episode ``episode`` of task ``task_name`` (a name in ``robot.tasks.TASKS``) needs;
+    ``belief_builder(world, camera, rng) -> KinematicBelief`` replaces the oracle (the detector path supplies
+    one); ``grasp_scorer(frame, belief) -> (N,)`` biases the pulls' grasps (the affordance model);
+    ``object_folder``: the episode's object (a belief file's) instead of the generated one."""
+    task = get_task(task_name)
+    desc = (object_description(task, setup.object_seed + episode, objects_dir) if object_folder is None
+            else load_partnet_mobility(object_folder))
     world = CabinetWorld(desc, setup.scene)
     camera = HeadCamera(world.scene, setup.camera)
     camera.set_pose(sample_view(world, setup.camera, rng))
@@ -85,16 +86,16 @@ def setup_episode(task: str, episode: int, setup: EpisodeSetupConfig, domain_con
     frame = camera.capture()
     names = candidate_link_names(world, frame, belief)
     target_name, target = None, 0
-    if task != "shelf":
+    if task.has_target:
         kinds = {j.child: ("revolute" if j.type == "continuous" else j.type) for j in desc.movable_joints}
-        options = [(k, n) for k, n in enumerate(names) if kinds.get(n) == TASK_JOINT[task]]
+        options = [(k, n) for k, n in enumerate(names) if kinds.get(n) == task.target_joint]
         if not options:
-            raise PerceptionMiss(f"{desc.name}: no candidate link covers a {TASK_JOINT[task]} link ({names})")
+            raise PerceptionMiss(f"{desc.name}: no candidate link covers a {task.target_joint} link ({names})")
         covered = sorted({n for _, n in options})
         target_name = covered[int(rng.integers(len(covered)))]
         sizes = belief.segments.sum(axis=1)  # duplicate candidates of one part: the largest is the target
         target = max((k for k, n in options if n == target_name), key=lambda k: sizes[k])
-    config = ManipulationConfig(**{**domain_config.__dict__, "task": task, "target_link": target})
+    config = ManipulationConfig(**{**domain_config.__dict__, "task": task.name, "target_link": target})
     scores = None if grasp_scorer is None else grasp_scorer(frame, belief)
     domain = ManipulationPOMDP(belief, config, scores)
     judge = SapienJudge(world, domain, target_name)

@@ -28,10 +28,9 @@ from robot.domain import ManipulationPOMDP
 
 JUDGE_SCENE = SceneConfig(hold_force_limit=0.5)
 """The world judged episodes run in: ``SceneConfig``'s defaults (the render stage's world) but holding drives
-of 0.5 N / N m (flaps: 1.5x their gravity load). At the default 5 N m a hinge needed ~40 N at the face, more
-than a light cabinet's 27-32 N sliding friction, so pulling a TRUE door along its hinge slid the base
-instead (doors seeds 0, 2, 3); at 0.5 every true-axis Open of drawers / doors / mixed seeds 0-6 opens fully
-with the base unmoved, and 2 s at rest with open parts moves nothing (<= 0.002 mm; joints <= 2e-4)."""
+of 0.5 N / N m (flaps: 1.5x their gravity load): weak enough that a hand turning a true door about its hinge
+beats the drive before it slides a light cabinet, strong enough that open parts stay where they are left
+(measured against the default 5 N m: docs/results.md)."""
 
 
 def camera_pose(extrinsics: np.ndarray) -> sapien.Pose:
@@ -99,11 +98,13 @@ class SapienJudge:
         return (now @ np.linalg.inv(self.rest[link_name]) @ np.r_[point, 1.0])[:3]
 
     def target_open(self) -> bool:
-        if self.cfg.task == "shelf" or self.target_link_name is None:
-            return self.cfg.task == "shelf"
+        """Whether the true target compartment can take the object now (the task's success rule)."""
+        task = self.domain.task
+        if not task.has_target or self.target_link_name is None:
+            return not task.has_target
         j = [jt.child for jt in self.world.desc.movable_joints].index(self.target_link_name)
         lo, hi = self.world.lower[j], self.world.upper[j]
-        return bool(self.world.get_joint_positions()[j] >= lo + self.cfg.open_fraction * (hi - lo))
+        return bool(task.target_open(self.world.get_joint_positions()[j], lo, hi, self.cfg.open_fraction))
 
     def execute(self, action: tuple) -> Outcome:
         """Run ``action`` in physics; the observation is a cloud after pulls / Opens, else symbolic."""

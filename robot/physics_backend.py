@@ -15,7 +15,7 @@ the hand cannot move along the joint goes into the base through the joint, as in
 cached), sets the joint values ``q`` and runs ``perception.world.gripper.drag_link`` with the grasp point,
 waypoints, rotations, hand and guard of ``controllers.drag_plan``, as ``judge.SapienJudge`` does. World
 frame, metres, radians, newtons. The stiff Open arm needs the 1/240 s step: at 1/60 s it is unstable
-(outcome-class agreement 0.86, joint values 0.44 on the benchmark).
+(docs/results.md).
 No render system: these scenes have no cameras and no visuals.
 """
 from __future__ import annotations

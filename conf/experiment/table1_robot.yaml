@@ -6,7 +6,7 @@
 #   python -m pipeline.table data/sweeps/table1_robot
 # Belief: the oracle's (truth plus structured errors: 40% of particles keep each true joint, the rest tilt it
 # by 15-40 degrees or flip its type), so the columns measure planning, not the CPU-trained detector; add
-# belief=detector detector_checkpoint=<ckpt> for the full system.
+# belief=detector detector.checkpoint=<ckpt> for the full system.
 episodes: 20
 seed: 0
 progress: false

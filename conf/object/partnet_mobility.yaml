@@ -2,4 +2,4 @@
 name: ${basename:${object.path}}
 source: partnet_mobility
 path: ${paths.assets_dir}/41083
-density: 100.0  # the real meshes' convex hulls overfill: density 100 gives 41083 about 18 kg (PLATFORM.md)
+density: 100.0  # the real meshes' convex hulls overfill: density 100 gives 41083 about 18 kg (docs/platform.md)

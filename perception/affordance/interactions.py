@@ -6,7 +6,7 @@ Task sheet (one interaction):
   projected on the horizontal plane) or PullV (pull direction: straight down, world -z);
 - execution: the gripper pose comes from the surface normal at the pixel (approach along -normal from
   ``approach`` m away; contact is the pixel's surface point); "closing" attaches the floating gripper to
-  the touched link at that point as a force-limited Cartesian spring (PLATFORM.md: a spring anchored in
+  the touched link at that point as a force-limited Cartesian spring (docs/platform.md: a spring anchored in
   the link frame pulls drawers/doors along their true joint, ~k 2000 N/m); the gripper's target then moves
   ``distance`` m along the pull direction over ``duration`` s and is held for ``settle`` s;
 - label (Where2Act): success iff the contact is on a movable link, that link's joint changed by more than
@@ -44,7 +44,7 @@ class PullConfig:
     damping: float = 40.0
     """Spring damping, N s/m."""
     max_force: float = 40.0
-    """Force limit of the gripper, N (below the base's sliding friction, PLATFORM.md)."""
+    """Force limit of the gripper, N (below the base's sliding friction, docs/platform.md)."""
     min_joint_change: float = 0.01
     """Joint change that counts as moved, m or rad."""
     min_range_fraction: float = 0.5

@@ -20,7 +20,9 @@ from perception.observation.visibility import PinholeCamera
 JOINT_TYPES = ("prismatic", "revolute", "fixed")
 """Index order of ``KinematicBelief.joint_type`` (the detector's ``MOTION_TYPES``)."""
 PRISMATIC, REVOLUTE, FIXED = range(3)
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+"""Version of the file ``save`` writes and ``load`` reads (``perception.belief.belief_file`` describes it);
+2: ``meta`` holds the ``object`` and ``camera`` the belief was built for."""
 
 
 @dataclass(frozen=True)
@@ -158,7 +160,8 @@ class KinematicBelief:
                 raise ValueError(f"{path}: not a belief file, missing fields {missing}")
             meta = json.loads(str(data["meta"]))
             if meta.get("format_version") != FORMAT_VERSION:
-                raise ValueError(f"{path}: belief format_version {meta.get('format_version')}, expected {FORMAT_VERSION}")
+                raise ValueError(f"{path}: belief format_version {meta.get('format_version')} is not supported (this "
+                                 f"code reads {FORMAT_VERSION}); rebuild it with `python -m pipeline.belief`")
             return cls(**{n: data[n] for n in ARRAY_FIELDS}, image_size=tuple(data["image_size"].tolist()), meta=meta)
 
 

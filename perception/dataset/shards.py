@@ -20,9 +20,10 @@ import numpy as np
 SUMMARY = "summary.json"
 
 
-def config_hash(config: dict) -> str:
-    """Stable sha256 (16 hex digits) of a JSON-serialisable config."""
-    return hashlib.sha256(json.dumps(config, sort_keys=True, default=str).encode()).hexdigest()[:16]
+def config_hash(config: dict, length: int = 16) -> str:
+    """Stable sha256 (``length`` hex digits) of a JSON-serialisable config: the project's one config hash
+    (manifests, the pipeline's stage folders and episode fingerprints)."""
+    return hashlib.sha256(json.dumps(config, sort_keys=True, default=str).encode()).hexdigest()[:length]
 
 
 def shard_dir(out_dir: Path, index: int) -> Path:

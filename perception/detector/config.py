@@ -34,8 +34,8 @@ class DetectorConfig:
     """Normalise (``norm``) the FPN's and the mask head's convolutions too, as from-scratch detectors do
     (He et al. 2019, "Rethinking ImageNet Pre-training"); torchvision's default leaves them plain."""
     fpn_channels: int = 64
-    """FPN width (torchvision's default is 256). The default model trains a step in 0.57 s on one thread, 0.91 s
-    with 128 channels here and in the mask head (``benchmarks/detector_step.py``)."""
+    """FPN width (torchvision's default is 256): 64 here and in the mask head makes a CPU training step much
+    cheaper, so the training budget buys more steps (``benchmarks/detector_step.py``; docs/results.md)."""
     box_head_dim: int = 256
     """Width of the box head's two fully connected layers (torchvision: 1024)."""
     mask_head_channels: int = 64
@@ -50,21 +50,21 @@ class DetectorConfig:
     """Top-scoring anchors per FPN level kept before the RPN's non-maximum suppression in training."""
     roi_sampling_ratio: int = 1
     """Bilinear samples per RoIAlign bin side in the box, mask and motion poolers (torchvision: 2). At 128 px
-    nearly every part pools from P2 with bins of 1-2 feature pixels, so one sample a bin loses little, and
-    torchvision's single-threaded CPU RoIAlign backward (16% of a step at 2) samples 4x fewer points: a step
-    1.16-1.22x faster (``benchmarks/detector_step.py``), pooled held-out PDet 0.830 at 4,500 steps against
-    0.828 at 2."""
+    nearly every part pools from P2 with bins of 1-2 feature pixels, so one sample a bin loses little accuracy
+    and cuts torchvision's single-threaded CPU RoIAlign backward, a large share of a step (measured:
+    ``benchmarks/detector_step.py``, docs/results.md)."""
     detections_per_image: int = 20
     """Maximum detections kept per image."""
     score_threshold: float = 0.05
     """Minimum class score of a detection."""
     nms_iou: float = 0.3
     """Box IoU above which the box head's per-class non-maximum suppression drops the lower-scoring detection
-    (inference only; torchvision's 0.5). Chosen on a tuning split never reported on (object seeds from
-    400000, ``python benchmarks/detector_nms.py``): PDet 0.828 at 0.5, 0.849 at 0.3, 0.25-0.4 within 0.003."""
+    (inference only; torchvision's 0.5): adjacent drawers and doors barely overlap, so a second box over a part
+    is a duplicate. Chosen on a tuning split never reported on (``benchmarks/studies/detector_nms.py``;
+    docs/results.md)."""
     flip_tta: bool = True
     """Inference only: also detect on the left-right mirrored image and fuse the two (``tta``; twice the
-    network's inference cost). On the tuning split (object seeds 400000+): PDet 0.858 -> 0.861, MA 0.787 -> 0.800."""
+    network's inference cost; its gain on the tuning split: docs/results.md)."""
     motion_hidden: int = 256
     """Width of the motion head's two fully connected layers."""
     motion_jitter: int = 2
@@ -89,9 +89,8 @@ class TrainConfig:
     """Optimisation of the detector (AdamW, linear warm-up then cosine decay)."""
 
     steps: int = 4500
-    """Optimizer steps, sized for 45 min on this project's 2-core machine with both threads and fused AdamW
-    (with ``roi_sampling_ratio=2`` 4,500 steps took 44.1 and 50.4 min in two runs on one host; at 1, 45.9 and,
-    with ``mirror=0.5``, 43.7 min on a host whose steps were 1.3x slower; docs/results.md)."""
+    """Optimizer steps, sized for a training of about 45 min on this project's 2-core machine with both threads
+    and fused AdamW (wall times vary by host: docs/results.md)."""
     batch_size: int = 4
     """Images per step."""
     lr: float = 6.0e-4
@@ -117,9 +116,8 @@ class TrainConfig:
     """Parts with fewer visible pixels are not targets."""
     mirror: float = 0.5
     """Probability that a training sample is mirrored left-right (``dataset.mirror``), drawn per sample from
-    ``default_rng([seed, step])`` so a resumed run mirrors the same samples. 0.5 against 0 (4,500 steps, with
-    the mirror TTA at inference): pooled held-out PDet 0.852 vs 0.844, MA 0.766 vs 0.764; tuning split 0.863
-    vs 0.861."""
+    ``default_rng([seed, step])`` so a resumed run mirrors the same samples; it pays off together with the
+    mirror TTA at inference (``DetectorConfig.flip_tta``; measured: docs/results.md)."""
     seed: int = 0
     """Seeds weight init, batch order and the sampling inside Mask R-CNN."""
 

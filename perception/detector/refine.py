@@ -14,9 +14,7 @@ either way), but a handle tells: it stands off the panel by its free edge, away 
 the mask has a handle (``RefineConfig.handle_*``: inside the rectangle, points 1-6 cm in front of the
 plane, or, optionally, pixels whose colour differs from the panel's) well off the rectangle's centre
 along one edge, a revolute part's hinge is the rectangle side on the other side of the centre, whatever
-the head says. On ground-truth masks of the tuning split (object seeds 400000+) the depth cue fires on 57
-of 144 visible doors and picks the right hinge edge on all 57 (``benchmarks/detector_handle_hinge.py``);
-on the detector's masks it raised that split's MA from 0.755 to 0.787.
+the head says (how often it fires and is right: ``benchmarks/studies/detector_handle_hinge.py``, docs/results.md).
 
 Every random draw (RANSAC's point triples) comes from a generator seeded by ``RefineConfig.seed`` and
 the detection's index, so refinement is a pure function of its inputs.
@@ -57,14 +55,12 @@ class RefineConfig:
     """Distances in front of the panel's plane, metres, of the points taken as a handle."""
     handle_inside: float = 0.8
     """Handle points must project inside the rectangle shrunk to this fraction: not its rim (an open door's edge
-    faces, a real panel's bevel). With the colour cue at 0.9 the rule misfired on the real assets' rims (8 of 21
-    right on their ground-truth masks); at 0.8 it was right on all 9 it fired on, and on 98 of 98 on the tuning
-    split."""
+    faces, a real panel's bevel), where the rule misfires (docs/results.md)."""
     handle_color: float = 0.0
     """Given the RGB, pixels inside the rectangle whose colour differs from the panel's median by more than this
     (largest channel difference, colours in [0, 1]) are handle points too (a recessed pull is flush); 0: depth
-    only, the default: at 0.2 the cue fires on 98 instead of 57 of the tuning split's 144 ground-truth door
-    masks (right on all), but on the detector's masks it lowered the tuning split's MA (0.787 -> 0.781)."""
+    only, the default: the colour cue fires more often on ground-truth masks but lowered MA on the detector's
+    own (docs/results.md)."""
     handle_min_points: int = 2
     """Fewer handle points: no handle (the head decides)."""
     handle_off_centre: float = 0.5

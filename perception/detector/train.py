@@ -103,7 +103,7 @@ def train_detector(dataset_dir: str | Path, out_dir: str | Path, model_cfg: Dete
         torch.manual_seed(cfg.seed)
         model = PartDetector(model_cfg).to(device).train()
         model.type_counts.copy_(data.type_counts())
-        # fused: one kernel over all parameters (0.021 s vs 0.090 s per step on this machine's CPU, same update)
+        # fused: one kernel over all parameters, the same update several times faster on CPU (docs/results.md)
         optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay, fused=True)
         scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, lambda s: lr_factor(s, cfg))
         start = 0

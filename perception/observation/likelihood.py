@@ -26,28 +26,17 @@ class ObservationModelConfig:
     """``changed`` (default): the larger directed ``percentile``-th percentile, each direction over the points
     farther than ``change_radius`` from the before-action cloud only (``perception.observation.changed``; the
     caller passes that cloud); ``percentile``: the same over every point; ``hausdorff``: the paper's symmetric
-    max distance (exact, batched).
-    Why not Hausdorff (256 px SAPIEN renders of generated objects, visibility-aware prediction, observed
-    cloud restricted to points seen before, tests/integration/test_observation_prediction_sapien.py): it is
-    0.294 m for the true drawer model and for wrong-joint-type particles alike (0.286 m for all three door
-    particles): a few stray points decide it, so at sigma = 1e-3 it carries no information. The 95th
-    percentile there: true drawer 3.7 mm vs wrong type 122 / 167 mm; true door 3.7 mm vs 99 / 171 mm.
-    Why ``changed`` over ``percentile`` (benchmarks/obs_model_accuracy.py: oracle beliefs of 30 particles,
-    one judged PullH per case from rest, 64 cases per image size on 24 held-out drawer/door objects): the
-    true model has the strictly highest likelihood among the particles that differ from it on the pulled
-    link in 59/64 cases at 128 px (``percentile`` 44/64: the link is under 5% of the cloud, so a whole-cloud
-    95th percentile ties at 0 m or is decided by the static body's ~1 cm sampling gaps) and 62/64 at 256 px
-    (60/64); 19 cases won by ``changed`` alone, 2 by ``percentile`` alone. 6 of its 7 losses are confident
-    (24-430 nats): parts of the link that the before cloud never held come into view in front of it; see
-    benchmarks/README.md."""
+    max distance (exact, batched). Hausdorff is decided by a few stray points, so at sigma = 1e-3 it carries
+    no information; a whole-cloud percentile rarely sees the pulled link (a few percent of the cloud);
+    ``changed`` ranks the true model first most often (measured: benchmarks/studies/obs_model_accuracy.py,
+    docs/results.md)."""
     percentile: float = 95.0
     """Percentile (0, 100] of ``changed`` and ``percentile``; 95 tolerates newly exposed surfaces and
     segmentation bleed."""
     change_radius: float = 0.015
     """``changed`` only: distance (m) from every before-action point beyond which a point counts as changed;
-    above the sampling gaps between a render and the belief's cloud (1.5x its 1 cm voxel). Chosen on seeds
-    100000-100005 (33 cases per size): 10 / 15 / 20 / 30 mm won 29 / 29 / 29 / 27 at 128 px, 32 of 33 each at
-    256 px; seeds 100006-100011 were scored only afterwards."""
+    above the sampling gaps between a render and the belief's cloud (1.5x its 1 cm voxel); chosen on tuning
+    seeds (docs/results.md)."""
 
     def __post_init__(self) -> None:
         if not self.sigma > 0:

@@ -1,7 +1,7 @@
 """A floating, force-limited gripper that drags a link point through waypoints (Where2Act-style).
 
 "Closing" on a link attaches the gripper to it at a world point as a Cartesian spring anchored in the link
-frame (PLATFORM.md: such a spring pulls drawers and doors along their true joint). The spring's target
+frame (docs/platform.md: such a spring pulls drawers and doors along their true joint). The spring's target
 moves through the waypoints at a constant speed; the force is clipped to ``max_force``, so a hand weaker
 than the base's sliding friction can never drag the object, and a stronger one drags it when the
 waypoints leave the link's true motion. With ``rotational_stiffness`` > 0 the grasp is rigid: a rotational

@@ -1,9 +1,9 @@
 """Visual meshes of simple OBJ/MTL files built from in-memory arrays instead of SAPIEN's file loader.
 
 Why: SAPIEN loads a file-based visual lazily at the first render, through Assimp (whose OBJ importer
-zeroes a 16 MB buffer per file) and uploads each mesh with a wait: 40-170 ms for a generated cabinet's
-first frame against ~2.5 ms for each later one. A ``RenderShapeTriangleMesh`` built from arrays skips
-Assimp and renders its first frame in ~3-5 ms.
+zeroes a 16 MB buffer per file) and uploads each mesh with a wait, so a generated cabinet's first frame
+costs many times a later one. A ``RenderShapeTriangleMesh`` built from arrays skips Assimp and renders its
+first frame about as fast as a later one (measured: docs/results.md).
 
 Exactness: ``read_simple_obj`` accepts only what it reproduces exactly as SAPIEN 3.0's loader
 (svulkan2 ``SVModel::loadAsync``: Assimp with Triangulate | GenNormals | FlipUVs | PreTransformVertices)

@@ -109,7 +109,7 @@ class CabinetWorld:
     def _place_on_table(self, material) -> tuple[float, sapien.Entity]:
         art, cfg = self.articulation, self.config
         art.set_root_pose(sapien.Pose(q=_yaw_quat(cfg.object_yaw)))
-        art.set_qpos(self._sapien_vector(self.lower))  # poses are stale until qpos is set (PLATFORM.md)
+        art.set_qpos(self._sapien_vector(self.lower))  # poses are stale until qpos is set (docs/platform.md)
         lo, hi = articulation_aabb(art)
         size = np.maximum(np.array(cfg.table_size), np.r_[hi[:2] - lo[:2] + 0.2, cfg.table_size[2]])
         builder = self.scene.create_actor_builder()

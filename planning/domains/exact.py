@@ -45,7 +45,7 @@ class TigerModel:
         return cls(
             listen_accuracy=domain.listen_accuracy,
             listen_reward=domain.listen_reward,
-            listens_per_observation=getattr(domain, "listens_per_observation", 1),
+            listens_per_observation=domain.listens_per_observation,
             discount=domain.info.discount,
             horizon=domain.info.max_steps,
         )

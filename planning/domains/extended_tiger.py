@@ -22,24 +22,49 @@ import math
 
 from planning.core.pomdp import DomainInfo, StepResult, validate_horizon
 from planning.core.spaces import Action, ActionSchema, DiscreteChoice
-from planning.domains.tiger import (
-    LEFT,
-    NO_OBSERVATION,
-    OPEN_LEFT,
-    OPEN_RIGHT,
-    RIGHT,
-    SIDE_NAMES,
-    TIGER_REWARD,
-    TREASURE_REWARD,
-    validate_nonpositive,
-    validate_probability,
-)
+LEFT = 0
+RIGHT = 1
+
+LISTEN = ("listen",)
+OPEN_LEFT = ("open_left",)
+OPEN_RIGHT = ("open_right",)
+
+NO_OBSERVATION = "none"
+SIDE_NAMES = ("left", "right")
+
+TIGER_REWARD = -10.0
+TREASURE_REWARD = 10.0
+
+
+def validate_probability(domain: str, field: str, value: float) -> float:
+    """``value`` as a float if it is a probability in [0.5, 1], else a ValueError naming ``field``.
+
+    Accuracies below 0.5 would make the observation names lie on average, which nobody means.
+    """
+    if not isinstance(value, (int, float)) or not 0.5 <= value <= 1.0:
+        raise ValueError(f"{domain}: {field} must be a probability in [0.5, 1], got {value!r}")
+    return float(value)
+
+
+def validate_nonpositive(domain: str, field: str, value: float) -> float:
+    """``value`` as a float if it is a finite cost (<= 0), else a ValueError naming ``field``."""
+    if not isinstance(value, (int, float)) or not math.isfinite(value) or value > 0.0:
+        raise ValueError(f"{domain}: {field} must be a finite reward <= 0 (a cost), got {value!r}")
+    return float(value)
+
 
 ExtendedTigerState = tuple  # (tiger_side: int, listen_counter: int, done: bool)
 
 
 class ExtendedTiger:
-    """Tiger whose listens are heard only on every ``listens_per_observation``-th one in a row."""
+    """Tiger whose listens are heard only on every ``listens_per_observation``-th one in a row.
+
+    ``Tiger`` is the one-listen case; it keeps its own ``int`` states through ``encode_state``.
+    """
+
+    NAME = "extended_tiger"
+    STATE_SHAPE = "(tiger_side, listen_counter, done)"
+    """How a state looks, for the error on a bad one."""
 
     def __init__(
         self,
@@ -49,20 +74,19 @@ class ExtendedTiger:
         discount: float = 0.95,
         max_steps: int = 50,
     ) -> None:
-        validate_horizon("extended_tiger", discount, max_steps)
-        self.listen_accuracy = validate_probability("extended_tiger", "listen_accuracy", listen_accuracy)
-        self.listen_reward = validate_nonpositive("extended_tiger", "listen_reward", listen_reward)
+        name = self.NAME
+        validate_horizon(name, discount, max_steps)
+        self.listen_accuracy = validate_probability(name, "listen_accuracy", listen_accuracy)
+        self.listen_reward = validate_nonpositive(name, "listen_reward", listen_reward)
         if (
             isinstance(listens_per_observation, bool)
             or not isinstance(listens_per_observation, int)
             or listens_per_observation < 1
         ):
-            raise ValueError(
-                f"extended_tiger: listens_per_observation must be an integer >= 1, got {listens_per_observation!r}"
-            )
+            raise ValueError(f"{name}: listens_per_observation must be an integer >= 1, got {listens_per_observation!r}")
         self.listens_per_observation = listens_per_observation
         self.info = DomainInfo(
-            name="extended_tiger",
+            name=name,
             discount=float(discount),
             max_steps=int(max_steps),
             reward_range=(min(TIGER_REWARD, self.listen_reward), TREASURE_REWARD),
@@ -73,9 +97,17 @@ class ExtendedTiger:
         self._log_correct = math.log(self.listen_accuracy)
         self._log_wrong = math.log(1.0 - self.listen_accuracy) if self.listen_accuracy < 1.0 else -math.inf
 
+    def encode_state(self, side: int, counter: int, done: bool) -> ExtendedTigerState:
+        """The state with the tiger behind ``side``, ``counter`` listens since the last heard one."""
+        return (side, counter, done)
+
+    def tiger_side(self, state: ExtendedTigerState) -> int:
+        """LEFT or RIGHT: the door the tiger is behind."""
+        return state[0]
+
     def sample_initial_state(self, rng) -> ExtendedTigerState:
         """Tiger side uniform, counter 0, not done."""
-        return (LEFT if rng.random() < 0.5 else RIGHT, 0, False)
+        return self.encode_state(LEFT if rng.random() < 0.5 else RIGHT, 0, False)
 
     def _outcome_table(self) -> dict[str, dict[ExtendedTigerState, tuple[StepResult, StepResult]]]:
         """``table[action name][state] = (result if the listen is heard right, result otherwise)``.
@@ -83,23 +115,23 @@ class ExtendedTiger:
         The state space is tiny (2 sides x ``listens_per_observation`` counters + done), so every outcome
         is built once and ``step`` just picks one (the planners call it millions of times).
         """
-        last = self.listens_per_observation - 1
+        state_of, last = self.encode_state, self.listens_per_observation - 1
         table: dict[str, dict] = {"listen": {}, "open_left": {}, "open_right": {}}
         for side in (LEFT, RIGHT):
             for counter in range(self.listens_per_observation):
-                state = (side, counter, False)
+                state = state_of(side, counter, False)
                 if counter < last:
-                    silent = StepResult((side, counter + 1, False), NO_OBSERVATION, self.listen_reward, False)
+                    silent = StepResult(state_of(side, counter + 1, False), NO_OBSERVATION, self.listen_reward, False)
                     table["listen"][state] = (silent, silent)
                 else:
                     table["listen"][state] = (
-                        StepResult((side, 0, False), SIDE_NAMES[side], self.listen_reward, False),
-                        StepResult((side, 0, False), SIDE_NAMES[1 - side], self.listen_reward, False),
+                        StepResult(state_of(side, 0, False), SIDE_NAMES[side], self.listen_reward, False),
+                        StepResult(state_of(side, 0, False), SIDE_NAMES[1 - side], self.listen_reward, False),
                     )
                 for name, door in (("open_left", LEFT), ("open_right", RIGHT)):
                     reward = TIGER_REWARD if side == door else TREASURE_REWARD
-                    table[name][state] = (StepResult((side, 0, True), NO_OBSERVATION, reward, True),) * 2
-            done = (side, 0, True)
+                    table[name][state] = (StepResult(state_of(side, 0, True), NO_OBSERVATION, reward, True),) * 2
+            done = state_of(side, 0, True)
             for outcomes in table.values():
                 outcomes[done] = (StepResult(done, NO_OBSERVATION, 0.0, True),) * 2
         return table
@@ -108,13 +140,11 @@ class ExtendedTiger:
         """Sample (s', o, r, done); stepping a done state returns it again with reward 0."""
         outcomes = self._outcomes.get(action[0])
         if outcomes is None:
-            raise ValueError(
-                f"extended_tiger: unknown action {action!r}; expected one of {self.action_schema.prefixes()}"
-            )
+            raise ValueError(f"{self.NAME}: unknown action {action!r}; expected one of {self.action_schema.prefixes()}")
         try:
             heard, misheard = outcomes[state]
         except KeyError:
-            raise ValueError(f"extended_tiger: {state!r} is not a state (tiger_side, listen_counter, done)") from None
+            raise ValueError(f"{self.NAME}: {state!r} is not a state {self.STATE_SHAPE}") from None
         # Draw only when the outcome is random, so silent listens and opens do not consume the stream.
         return heard if heard is misheard or rng.random() < self.listen_accuracy else misheard
 
@@ -136,6 +166,6 @@ class ExtendedTiger:
 
     def heuristic_plan(self, state: ExtendedTigerState, max_steps: int) -> list[Action]:
         """With the tiger's side known, open the other door at once (empty once terminal)."""
-        if state[2] or max_steps < 1:
+        if self.is_terminal(state) or max_steps < 1:
             return []
-        return [OPEN_RIGHT if state[0] == LEFT else OPEN_LEFT]
+        return [OPEN_RIGHT if self.tiger_side(state) == LEFT else OPEN_LEFT]

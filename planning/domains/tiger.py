@@ -18,43 +18,32 @@ from __future__ import annotations
 
 import math
 
-from planning.core.pomdp import DomainInfo, StepResult, validate_horizon
-from planning.core.spaces import Action, ActionSchema, DiscreteChoice
+from planning.core.spaces import Action
+from planning.domains.extended_tiger import (
+    LEFT,
+    LISTEN,
+    NO_OBSERVATION,
+    OPEN_LEFT,
+    OPEN_RIGHT,
+    RIGHT,
+    SIDE_NAMES,
+    TIGER_REWARD,
+    TREASURE_REWARD,
+    ExtendedTiger,
+)
 
-LEFT = 0
-RIGHT = 1
 TERMINAL = 2
 
-LISTEN = ("listen",)
-OPEN_LEFT = ("open_left",)
-OPEN_RIGHT = ("open_right",)
-
-NO_OBSERVATION = "none"
-SIDE_NAMES = ("left", "right")
-
-TIGER_REWARD = -10.0
-TREASURE_REWARD = 10.0
+__all__ = ["LEFT", "LISTEN", "NO_OBSERVATION", "OPEN_LEFT", "OPEN_RIGHT", "RIGHT", "SIDE_NAMES", "TERMINAL",
+           "TIGER_REWARD", "TREASURE_REWARD", "Tiger"]
 
 
-def validate_probability(domain: str, field: str, value: float) -> float:
-    """``value`` as a float if it is a probability in [0.5, 1], else a ValueError naming ``field``.
+class Tiger(ExtendedTiger):
+    """The terminating Tiger POMDP (see the module task sheet): ExtendedTiger with every listen heard,
+    whose states are the plain ints ``LEFT``, ``RIGHT`` and ``TERMINAL``."""
 
-    Accuracies below 0.5 would make the observation names lie on average, which nobody means.
-    """
-    if not isinstance(value, (int, float)) or not 0.5 <= value <= 1.0:
-        raise ValueError(f"{domain}: {field} must be a probability in [0.5, 1], got {value!r}")
-    return float(value)
-
-
-def validate_nonpositive(domain: str, field: str, value: float) -> float:
-    """``value`` as a float if it is a finite cost (<= 0), else a ValueError naming ``field``."""
-    if not isinstance(value, (int, float)) or not math.isfinite(value) or value > 0.0:
-        raise ValueError(f"{domain}: {field} must be a finite reward <= 0 (a cost), got {value!r}")
-    return float(value)
-
-
-class Tiger:
-    """The terminating Tiger POMDP; see the module task sheet."""
+    NAME = "tiger"
+    STATE_SHAPE = "(LEFT=0, RIGHT=1 or TERMINAL=2)"
 
     def __init__(
         self,
@@ -63,67 +52,22 @@ class Tiger:
         discount: float = 0.95,
         max_steps: int = 50,
     ) -> None:
-        validate_horizon("tiger", discount, max_steps)
-        self.listen_accuracy = validate_probability("tiger", "listen_accuracy", listen_accuracy)
-        self.listen_reward = validate_nonpositive("tiger", "listen_reward", listen_reward)
-        self.info = DomainInfo(
-            name="tiger",
-            discount=float(discount),
-            max_steps=int(max_steps),
-            reward_range=(min(TIGER_REWARD, self.listen_reward), TREASURE_REWARD),
-            continuous_observations=False,
-        )
-        self.action_schema = ActionSchema(discrete=(DiscreteChoice("action", ("listen", "open_left", "open_right")),))
-        self._outcomes = self._outcome_table()
-        self._log_correct = math.log(self.listen_accuracy)
-        self._log_wrong = math.log(1.0 - self.listen_accuracy) if self.listen_accuracy < 1.0 else -math.inf
+        super().__init__(listen_accuracy, listen_reward, 1, discount, max_steps)
 
-    def sample_initial_state(self, rng) -> int:
-        """LEFT or RIGHT with probability 1/2 each."""
-        return LEFT if rng.random() < 0.5 else RIGHT
+    def encode_state(self, side: int, counter: int, done: bool) -> int:
+        """``TERMINAL`` once done, else the tiger's side (the counter is always 0)."""
+        return TERMINAL if done else side
 
-    def _outcome_table(self) -> dict[str, dict[int, tuple[StepResult, StepResult]]]:
-        """``table[action name][state] = (result if the listen is heard right, result otherwise)``.
-
-        The model has only a handful of outcomes, so they are built once and ``step`` just picks one
-        (the planners call it millions of times).
-        """
-        listen = {
-            s: (
-                StepResult(s, SIDE_NAMES[s], self.listen_reward, False),
-                StepResult(s, SIDE_NAMES[1 - s], self.listen_reward, False),
-            )
-            for s in (LEFT, RIGHT)
-        }
-        table = {"listen": listen}
-        for name, door in (("open_left", LEFT), ("open_right", RIGHT)):
-            table[name] = {
-                s: (StepResult(TERMINAL, NO_OBSERVATION, TIGER_REWARD if s == door else TREASURE_REWARD, True),) * 2
-                for s in (LEFT, RIGHT)
-            }
-        done = (StepResult(TERMINAL, NO_OBSERVATION, 0.0, True),) * 2
-        for outcomes in table.values():
-            outcomes[TERMINAL] = done
-        return table
-
-    def step(self, state: int, action: Action, rng) -> StepResult:
-        """Sample (s', o, r, done); stepping ``TERMINAL`` returns it again with reward 0."""
-        outcomes = self._outcomes.get(action[0])
-        if outcomes is None:
-            raise ValueError(f"tiger: unknown action {action!r}; expected one of {self.action_schema.prefixes()}")
-        try:
-            heard, misheard = outcomes[state]
-        except KeyError:
-            raise ValueError(f"tiger: {state!r} is not a state (LEFT=0, RIGHT=1 or TERMINAL=2)") from None
-        # Draw only when the outcome is random, so an open does not consume the stream.
-        return heard if heard is misheard or rng.random() < self.listen_accuracy else misheard
+    def tiger_side(self, state: int) -> int:
+        return state
 
     def is_terminal(self, state: int) -> bool:
         """True once a door has been opened."""
         return state == TERMINAL
 
     def obs_log_likelihood(self, obs: str, next_state: int, action: Action) -> float:
-        """log Z(o | s', a); -inf for an observation ``step`` can never produce."""
+        """log Z(o | s', a); -inf for an observation ``step`` can never produce, and for any after a listen
+        into ``TERMINAL`` (only stepping a finished episode makes one)."""
         if action[0] == "listen":
             if next_state == TERMINAL or obs == NO_OBSERVATION:
                 return -math.inf
@@ -131,9 +75,3 @@ class Tiger:
                 return self._log_correct
             return self._log_wrong if obs == SIDE_NAMES[1 - next_state] else -math.inf
         return 0.0 if obs == NO_OBSERVATION else -math.inf
-
-    def heuristic_plan(self, state: int, max_steps: int) -> list[Action]:
-        """With the tiger's side known, open the other door at once (empty once terminal)."""
-        if state == TERMINAL or max_steps < 1:
-            return []
-        return [OPEN_RIGHT if state == LEFT else OPEN_LEFT]

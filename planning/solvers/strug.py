@@ -39,8 +39,8 @@ class STRUGConfig(POMCPOWConfig):
     """Hierarchical Progressive Widening (Algorithm 3)."""
     beta: float = 0.1
     """Weight of the TRU-reduction bonus (TRU averaged over plans, reward^2 units). The paper's beta = 10
-    rests on a TRU scale it does not state; here beta = 10 over-gathers (extended_tiger 1.02 +- 0.40 over
-    100 episodes) while 0.1 scored 3.65 +- 0.43 (200 episodes; exact optimum 3.85): see docs/results.md."""
+    rests on a TRU scale it does not state and over-gathers here; 0.1 comes from a sweep on the tiger
+    domains (docs/results.md, "Choices that these numbers depend on")."""
     num_plan_particles: int = 20
     """M: particles that get their own determinized plan; S is M x M."""
     rollouts: int = 5

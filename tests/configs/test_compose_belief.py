@@ -1,4 +1,4 @@
-"""The belief and coverage stage configs compose, carry the library defaults, and refuse typos."""
+"""The belief, coverage and plan stage configs compose, carry the library defaults, and refuse typos."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -7,11 +7,12 @@ import pytest
 from hydra import compose, initialize_config_dir
 from hydra.errors import ConfigCompositionException
 
-from perception.belief.config import BeliefConfig
 from perception.belief.coverage import CoverageConfig
-from perception.detector.config import NoiseConfig
-from pipeline.belief import belief_config, noise_config
+from perception.belief.detector_source import DetectorBeliefConfig
+import pipeline.belief  # noqa: F401  (registers the belief schema)
 import pipeline.belief_coverage  # noqa: F401,E402  (registers the coverage schema)
+import pipeline.plan  # noqa: F401  (registers the plan schema)
+from pipeline.schemas import detector_belief_config
 
 CONF = Path(__file__).resolve().parents[2] / "conf"
 
@@ -24,9 +25,18 @@ def compose_stage(name: str, *overrides: str):
 @pytest.mark.parametrize("name", ["belief", "belief_coverage"])
 def test_stage_composes_with_library_defaults_and_held_out_seeds(name):
     cfg = compose_stage(name)
-    assert belief_config(cfg) == BeliefConfig() and noise_config(cfg) == NoiseConfig()
+    assert detector_belief_config(cfg.detector) == DetectorBeliefConfig()
     assert cfg.object.name == "mixed" and cfg.object.seed == 100000
-    assert Path(cfg.out_dir).is_absolute() and Path(cfg.checkpoint).is_absolute()
+    assert Path(cfg.out_dir).is_absolute() and Path(cfg.detector.checkpoint).is_absolute()
+
+
+def test_plan_takes_the_belief_stages_detector_settings_under_the_same_names():
+    belief = compose_stage("belief", "detector.views=4", "detector.belief.num_particles=7")
+    plan = compose_stage("plan", "belief=detector", "detector.views=4", "detector.belief.num_particles=7",
+                         "objects_dir=/tmp/objects", "out_dir=/tmp/out")
+    assert plan.belief == "detector" and set(plan.detector) == set(belief.detector)
+    assert detector_belief_config(plan.detector) == detector_belief_config(belief.detector)
+    assert detector_belief_config(plan.detector, plan.num_particles).belief.num_particles == plan.num_particles
 
 
 def test_coverage_defaults():
@@ -40,7 +50,8 @@ def test_real_object_group_composes():
     assert cfg.object.source == "partnet_mobility" and cfg.out_dir.endswith("41083_seed100000")
 
 
-@pytest.mark.parametrize("typo", ["belief.num_particle=3", "noise.image_sd=0.1", "view=2"])
+@pytest.mark.parametrize("typo", ["detector.belief.num_particle=3", "detector.noise.image_sd=0.1", "view=2",
+                                  "detector.view=2"])
 def test_typos_in_overrides_fail(typo):
     with pytest.raises(ConfigCompositionException):
         compose_stage("belief", typo)

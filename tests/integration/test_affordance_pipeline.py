@@ -2,17 +2,14 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from conftest_world import REPO, generated, require_renderer  # noqa: E402
-
 pytestmark = [pytest.mark.render, pytest.mark.slow]
+REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(autouse=True)
@@ -24,8 +21,7 @@ def one_torch_thread():
 
 
 @pytest.fixture(scope="module")
-def drawer_world(tmp_path_factory):
-    require_renderer()
+def drawer_world(tmp_path_factory, renderer, generated):
     from perception.assets.loader import load_partnet_mobility
     from perception.world.scene import CabinetWorld
 
@@ -68,8 +64,7 @@ def test_pull_across_a_drawer_fails(drawer_world):
     assert not execute_pull(drawer_world, link, point, np.array([0.0, 0.0, -1.0])).success
 
 
-def test_collect_train_eval_stages(tmp_path):
-    require_renderer()
+def test_collect_train_eval_stages(tmp_path, renderer):
     from hydra import compose, initialize_config_dir
 
     from perception.affordance.evaluate import heatmaps
@@ -110,8 +105,7 @@ def test_collect_train_eval_stages(tmp_path):
     assert (Path(ecfg.out_dir) / "heatmap_000.png").is_file()
 
 
-def test_affordance_resume_is_exact(tmp_path):
-    require_renderer()
+def test_affordance_resume_is_exact(tmp_path, renderer):
     from perception.affordance.collect import InteractionJob, collect_shard
     from perception.affordance.model import UNetConfig
     from perception.affordance.train import AffordanceTrainConfig, train_affordance

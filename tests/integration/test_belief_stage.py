@@ -7,24 +7,21 @@ accuracy; the coverage numbers of the trained detector are in docs/results.md.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from conftest_world import REPO, real_asset, require_renderer  # noqa: E402
-
-from perception.detector.config import DetectorConfig  # noqa: E402
+from perception.detector.config import DetectorConfig
 
 pytestmark = [pytest.mark.render, pytest.mark.slow]
+REPO = Path(__file__).resolve().parents[2]
 
 TINY = DetectorConfig(image_size=64, anchor_scale=4.0, fpn_channels=32, box_head_dim=64, mask_head_channels=32,
                       motion_hidden=64, rpn_batch_size=32, box_batch_size=32, score_threshold=0.0, in_channels=3)
-SMALL = ["views=2", "belief.n_samples=2", "belief.num_particles=16", "noise.score_threshold=0.0",
-         "camera.width=64", "camera.height=64"]
+SMALL = ["detector.views=2", "detector.belief.n_samples=2", "detector.belief.num_particles=16",
+         "detector.noise.score_threshold=0.0", "camera.width=64", "camera.height=64"]
 
 
 @pytest.fixture(autouse=True)
@@ -36,9 +33,8 @@ def one_torch_thread():
 
 
 @pytest.fixture(scope="module")
-def checkpoint(tmp_path_factory) -> Path:
+def checkpoint(tmp_path_factory, renderer) -> Path:
     """A randomly initialised slim detector, saved the way training saves one."""
-    require_renderer()
     from perception.detector.checkpoint import save_atomic
     from perception.detector.model import PartDetector
 
@@ -71,39 +67,39 @@ def check_belief_file(path: Path, particles: int):
     assert (belief.lower <= belief.current).all() and (belief.current <= belief.upper).all()
     assert set(np.unique(belief.joint_type)) <= set(range(len(JOINT_TYPES)))
     assert belief.extrinsics.shape == (2, 4, 4) and belief.image_size == (64, 64)
-    assert {"object", "seed", "config_hash", "checkpoint", "views", "joint_source"} <= set(belief.meta)
+    assert {"object", "camera", "seed", "config_hash", "checkpoint", "views", "joint_source"} <= set(belief.meta)
     return belief
 
 
 def test_belief_stage_on_a_held_out_generated_object(checkpoint, tmp_path):
     from pipeline import belief as stage
 
-    cfg = compose("belief", f"checkpoint={checkpoint}", f"out_dir={tmp_path / 'out'}",
+    cfg = compose("belief", f"detector.checkpoint={checkpoint}", f"out_dir={tmp_path / 'out'}",
                   f"objects_dir={tmp_path / 'objects'}", "object=doors", *SMALL)
     assert cfg.object.seed == 100000  # held-out seeds by default
     result = stage.run(cfg)
-    belief = check_belief_file(tmp_path / "out" / "belief.npz", 16)
+    belief = check_belief_file(tmp_path / "out" / "belief_000.npz", 16)
     assert belief.meta["object"] == {"name": "doors", "source": "generated", "seed": 100000,
                                      "folder": str(tmp_path / "objects" / "doors_100000")}
     assert belief.meta["checkpoint"] == str(checkpoint)
-    assert (tmp_path / "out" / "belief.png").stat().st_size > 10_000
+    assert (tmp_path / "out" / "belief_000.png").stat().st_size > 10_000
     assert (tmp_path / "out" / "belief_config.yaml").is_file()
-    assert result["particles"] == 16 and result["seconds"]["total"] > 0
+    assert result["objects"][0]["particles"] == 16 and result["objects"][0]["seconds"]["total"] > 0
     # Same config (the run directory resolves to the same checkpoint), same belief.
-    again = stage.run(compose("belief", f"checkpoint={checkpoint.parent.parent}", f"out_dir={tmp_path / 'again'}",
-                              f"objects_dir={tmp_path / 'objects'}", "object=doors", "draw=false", *SMALL))
-    other = check_belief_file(Path(again["belief"]), 16)
+    again = stage.run(compose("belief", f"detector.checkpoint={checkpoint.parent.parent}",
+                              f"out_dir={tmp_path / 'again'}", f"objects_dir={tmp_path / 'objects'}", "object=doors", "draw=false", *SMALL))
+    other = check_belief_file(Path(again["beliefs"][0]), 16)
     assert np.array_equal(other.axis, belief.axis) and np.array_equal(other.segments, belief.segments)
     assert other.meta["config_hash"] == belief.meta["config_hash"]  # out_dir and draw are not part of it
 
 
-def test_belief_stage_on_a_real_asset(checkpoint, tmp_path):
+def test_belief_stage_on_a_real_asset(checkpoint, tmp_path, real_asset):
     from pipeline import belief as stage
 
     folder = real_asset("24644")
-    stage.run(compose("belief", f"checkpoint={checkpoint}", f"out_dir={tmp_path}", "object=partnet_mobility",
+    stage.run(compose("belief", f"detector.checkpoint={checkpoint}", f"out_dir={tmp_path}", "object=partnet_mobility",
                       f"object.path={folder}", "draw=false", *SMALL))
-    belief = check_belief_file(tmp_path / "belief.npz", 16)
+    belief = check_belief_file(tmp_path / "belief_000.npz", 16)
     assert belief.meta["object"]["source"] == "partnet_mobility" and belief.meta["object"]["name"] == "24644"
 
 
@@ -111,10 +107,11 @@ def test_missing_checkpoint_and_wrong_camera_size_are_clear_errors(checkpoint, t
     from perception.belief.config import BeliefError
     from pipeline import belief as stage
 
-    with pytest.raises(FileNotFoundError, match="checkpoint=.*no_such.pt: no such file or training run directory"):
-        stage.run(compose("belief", f"checkpoint={tmp_path / 'no_such.pt'}", f"out_dir={tmp_path}", *SMALL))
+    with pytest.raises(FileNotFoundError, match="detector.checkpoint=.*no_such.pt: no such file or training run "
+                                                "directory \\(train a detector"):
+        stage.run(compose("belief", f"detector.checkpoint={tmp_path / 'no_such.pt'}", f"out_dir={tmp_path}", *SMALL))
     with pytest.raises(BeliefError, match="camera.width/height=128x128 but the detector .* expects 64x64"):
-        stage.run(compose("belief", f"checkpoint={checkpoint}", f"out_dir={tmp_path}", *SMALL[:-2]))
+        stage.run(compose("belief", f"detector.checkpoint={checkpoint}", f"out_dir={tmp_path}", *SMALL[:-2]))
 
 
 def test_camera_other_than_the_training_camera_is_refused(checkpoint, tmp_path):
@@ -125,13 +122,13 @@ def test_camera_other_than_the_training_camera_is_refused(checkpoint, tmp_path):
     ckpt = torch.load(checkpoint, weights_only=False) | {"camera": {"fovy_deg": 60.0, "width": 64, "height": 64}}
     other = save_atomic(ckpt, tmp_path / "fov60" / "checkpoints" / "step_0000000.pt")
     with pytest.raises(BeliefError, match="camera.fovy_deg=40.0 but the detector .* trained on 60.0 degree views"):
-        stage.run(compose("belief", f"checkpoint={other}", f"out_dir={tmp_path}", *SMALL))
+        stage.run(compose("belief", f"detector.checkpoint={other}", f"out_dir={tmp_path}", *SMALL))
 
 
 def test_coverage_stage_writes_coverage_json(checkpoint, tmp_path):
     from pipeline import belief_coverage
 
-    result = belief_coverage.run(compose("belief_coverage", f"checkpoint={checkpoint}", f"out_dir={tmp_path}",
+    result = belief_coverage.run(compose("belief_coverage", f"detector.checkpoint={checkpoint}", f"out_dir={tmp_path}",
                                          f"objects_dir={tmp_path / 'objects'}", "num_objects=1", "object=drawers",
                                          "compare_fractions=[0.0]", *SMALL))
     written = json.loads((tmp_path / "coverage.json").read_text())
@@ -148,15 +145,16 @@ def test_plan_stage_builder_keeps_the_camera_where_it_was(checkpoint, tmp_path):
     from perception.assets.generator import generate_object
     from perception.assets.layout import GeneratorConfig
     from perception.assets.loader import load_partnet_mobility
+    from perception.belief.config import BeliefConfig
+    from perception.belief.detector_source import DetectorBelief, DetectorBeliefConfig
+    from perception.detector.config import NoiseConfig
     from perception.world.camera import CameraConfig, HeadCamera
     from perception.world.scene import CabinetWorld
     from perception.world.views import sample_view
-    from pipeline.belief import detector_belief_builder
 
-    with pytest.raises(ValueError, match="needs detector_checkpoint"):
-        detector_belief_builder({"detector_checkpoint": None})
-    build = detector_belief_builder({"detector_checkpoint": str(checkpoint), "num_particles": 8, "belief_views": 2,
-                                     "noise": {"score_threshold": 0.0}, "belief_config": {"n_samples": 2}})
+    config = DetectorBeliefConfig(views=2, belief=BeliefConfig(num_particles=8, n_samples=2),
+                                  noise=NoiseConfig(score_threshold=0.0))
+    build = DetectorBelief(checkpoint, config)
     world = CabinetWorld(load_partnet_mobility(generate_object(GeneratorConfig(family="drawers"), 100001, tmp_path)))
     camera = HeadCamera(world.scene, CameraConfig(width=64, height=64))
     camera.set_pose(sample_view(world, camera.config, np.random.default_rng(0)))
@@ -171,9 +169,27 @@ def test_plan_stage_builder_keeps_the_camera_where_it_was(checkpoint, tmp_path):
 
     zoomed = save_atomic(torch.load(checkpoint, weights_only=False) | {"camera": {"fovy_deg": 40.0, "width": 64, "height": 64}},
                          tmp_path / "fov40" / "checkpoints" / "step_0000000.pt")
-    build = detector_belief_builder({"detector_checkpoint": str(zoomed), "num_particles": 8, "belief_views": 2,
-                                     "noise": {"score_threshold": 0.0}, "belief_config": {"n_samples": 2}})
+    build = DetectorBelief(zoomed, config)
     belief = build(world, camera, np.random.default_rng(1))
     focal = 32 / np.tan(np.deg2rad(40.0) / 2)
     assert np.allclose(belief.intrinsics[:, 1, 1], focal, rtol=1e-4), belief.intrinsics[:, 1, 1]
     assert np.allclose(belief.extrinsics[0], home) and np.allclose(camera.extrinsics(), home)
+
+
+def test_plan_stage_plans_on_the_belief_stages_files(checkpoint, tmp_path):
+    """``pipeline.plan belief=<the belief stage's folder>``: episode 0 runs on file 0's object and particles."""
+    from pipeline import belief as stage
+    from pipeline import plan
+
+    stage.run(compose("belief", f"detector.checkpoint={checkpoint}", f"out_dir={tmp_path / 'beliefs'}",
+                      f"objects_dir={tmp_path / 'objects'}", "object=drawers", "draw=false", *SMALL))
+    tiny = [f"belief={tmp_path / 'beliefs'}", "solver=pomcp", "solver.num_sims=10", "domain.max_steps=2",
+            "draw_episodes=0", "progress=false", f"objects_dir={tmp_path / 'plan_objects'}",
+            f"out_dir={tmp_path / 'plan'}"]
+    with pytest.raises(ValueError, match="holds 1 belief files but episodes=2"):
+        plan.run(compose("plan", "episodes=2", *tiny))
+    results = plan.run(compose("plan", "episodes=1", *tiny))
+    record = json.loads((tmp_path / "plan" / "episodes.jsonl").read_text().splitlines()[0])
+    assert results["belief"] == str(tmp_path / "beliefs") and results["episodes"] == 1
+    assert record["perception_miss"] or (record["object"] == "drawers_100000" and record["num_particles"] == 16)
+    assert not (tmp_path / "plan_objects").exists()  # the file's object, none generated

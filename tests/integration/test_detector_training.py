@@ -4,19 +4,16 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from conftest_world import REPO, require_renderer  # noqa: E402
-
-from perception.detector.config import DetectorConfig, TrainConfig  # noqa: E402
+from perception.detector.config import DetectorConfig, TrainConfig
 
 pytestmark = [pytest.mark.render, pytest.mark.slow]
+REPO = Path(__file__).resolve().parents[2]
 
 TINY = DetectorConfig(image_size=64, anchor_scale=4.0, fpn_channels=32, box_head_dim=64, mask_head_channels=32,
                       motion_hidden=64, rpn_batch_size=32, box_batch_size=32)
@@ -32,9 +29,8 @@ def one_torch_thread():
 
 
 @pytest.fixture(scope="module")
-def tiny_dataset(tmp_path_factory) -> Path:
+def tiny_dataset(tmp_path_factory, renderer) -> Path:
     """Two 64 px frames of one generated drawer cabinet with every drawer open."""
-    require_renderer()
     from perception.assets.layout import GeneratorConfig
     from perception.dataset.render_job import RenderJob, render_shard
     from perception.dataset.shards import update_manifest

@@ -12,7 +12,9 @@ from planning.solvers.registry import SOLVERS
 
 REPO = Path(__file__).resolve().parents[2]
 TINY = ("episodes=2", "solver.num_sims=30", "updater.n_particles=100", "domain.max_steps=4", "progress=false")
-PAIRS = [(d, s) for d in sorted(DOMAINS) for s in sorted(SOLVERS)]
+PAIRS = [pytest.param(d, s, marks=() if d == "tiger" else pytest.mark.slow)
+         for d in sorted(DOMAINS) for s in sorted(SOLVERS)]
+"""Every pair; the tiger row stays in the fast lane (``-m "not slow"``), the rest run with the slow tests."""
 
 
 def compose_evaluate(*overrides: str):

@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import yaml
 from hydra import compose, initialize_config_dir
 
@@ -66,6 +67,7 @@ def test_changed_config_does_not_resume_stale_episodes(tmp_path):
     assert all(s == 30 * n for s, n in zip(again["simulations"], again["steps"]))
 
 
+@pytest.mark.slow
 def test_cli_run_into_given_run_dir(tmp_path):
     out = tmp_path / "run"
     proc = cli("domain=extended_tiger", "solver=pomcp", *TINY, "seed=3", f"hydra.run.dir={out}")
@@ -75,6 +77,7 @@ def test_cli_run_into_given_run_dir(tmp_path):
     assert (out / "config.yaml").exists()
 
 
+@pytest.mark.slow
 def test_cli_bad_input_is_one_readable_line(tmp_path):
     proc = cli("solver.num_sims=-5", f"hydra.run.dir={tmp_path}")
     assert proc.returncode == 2
@@ -82,6 +85,7 @@ def test_cli_bad_input_is_one_readable_line(tmp_path):
     assert not (tmp_path / "results.json").exists()
 
 
+@pytest.mark.slow
 def test_joblib_sweep_runs_every_point(tmp_path):
     proc = cli("-m", "domain=tiger", "solver=random,pomcp", *TINY, f"hydra.sweep.dir={tmp_path}", timeout=180)
     assert proc.returncode == 0, proc.stderr

@@ -16,7 +16,8 @@ MAX_STEPS = 4
 
 
 @pytest.mark.parametrize("solver", sorted(SOLVERS))
-@pytest.mark.parametrize("domain", sorted(DOMAINS))
+@pytest.mark.parametrize("domain", [pytest.param(d, marks=() if d == "tiger" else pytest.mark.slow)
+                                    for d in sorted(DOMAINS)])  # the tiger row in the fast lane
 def test_solver_runs_on_domain(domain, solver, tmp_path):
     with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
         cfg = compose("evaluate", overrides=[f"domain={domain}", f"solver={solver}", "episodes=1",

@@ -7,27 +7,22 @@ the physics backend itself needs no renderer. Numbers quoted below were measured
 """
 from __future__ import annotations
 
-import sys
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from conftest_world import require_renderer  # noqa: E402
-from manipulation_fixtures import cabinet_belief  # noqa: E402
+from benchmarks.studies.backend_cases import Case, fixed_cases, judged_object, run_case
+from perception.assets import load_partnet_mobility
+from perception.world.scene import CabinetWorld
+from robot.config import ManipulationConfig
+from robot.domain import ManipulationPOMDP
+from robot.judge import JUDGE_SCENE
+from robot.kinematics import PRISMATIC, REVOLUTE, Joint, holding_limit
+from robot.physics_backend import PhysicsBackend
 
-import dataclasses  # noqa: E402
-
-from conftest_world import generated  # noqa: E402
-from perception.assets import load_partnet_mobility  # noqa: E402
-from perception.world.scene import CabinetWorld  # noqa: E402
-from robot.backend_cases import Case, fixed_cases, judged_object, run_case  # noqa: E402
-from robot.config import ManipulationConfig  # noqa: E402
-from robot.domain import ManipulationPOMDP  # noqa: E402
-from robot.judge import JUDGE_SCENE  # noqa: E402
-from robot.kinematics import PRISMATIC, REVOLUTE, Joint, holding_limit  # noqa: E402
-from robot.physics_backend import PhysicsBackend  # noqa: E402
+pytestmark = pytest.mark.slow  # SAPIEN-judged actions and physics-backend episodes
 
 LIMIT = ManipulationConfig().base_limit
 TILTS = (45.0, 90.0)
@@ -40,16 +35,14 @@ def objects_root(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def drawer(objects_root):
+def drawer(objects_root, renderer):
     """drawers seed 2: two drawers of 0.29 m travel on an 8.6 kg cabinet."""
-    require_renderer()
     return judged_object("drawers", 2, objects_root, tilts_deg=TILTS)
 
 
 @pytest.fixture(scope="module")
-def door(objects_root):
+def door(objects_root, renderer):
     """doors seed 2: four flap/side doors on a 5.6 kg cabinet."""
-    require_renderer()
     return judged_object("doors", 2, objects_root, tilts_deg=TILTS)
 
 
@@ -122,7 +115,7 @@ def test_a_pull_near_a_hinge_moves_nothing_in_the_judge_and_the_kinematic_backen
     assert far.judge[0] > 0.15 and abs(far.judge[0] - far.kinematic[0]) < np.deg2rad(5.0), (far.judge, far.kinematic)
 
 
-def test_holding_limit_is_the_worlds(tmp_path):
+def test_holding_limit_is_the_worlds(tmp_path, generated):
     """``kinematics.holding_limit`` with a link's true mass and centre of mass is ``CabinetWorld``'s holding
     drive limit; doors seed 1 has a 2.6 kg flap held at 14 N m, more than 15 N can exert anywhere on it."""
     from perception.assets.kinematics import joint_axes
@@ -142,7 +135,7 @@ def test_holding_limit_is_the_worlds(tmp_path):
     assert world.hold_limits.max() > 10.0
 
 
-def test_judge_world_holds_parts_at_rest(tmp_path):
+def test_judge_world_holds_parts_at_rest(tmp_path, generated):
     """The judge's weak holding drives (0.5 N / N m, flaps at 1.5x their gravity load) still hold every part
     where it was set: 2 s at rest with random open joints moves nothing (measured <= 0.002 mm, joints <= 2e-4
     over shelf / drawers / doors / mixed seeds 0-3 and the real assets)."""
@@ -166,7 +159,7 @@ def test_physics_backend_agrees_with_judge_on_true_axis_and_sideways_opens(drawe
     assert abs(r.judge[0] - r.physics[0]) < 0.02 and r.physics[1] < 0.01
 
 
-def test_physics_backend_builds_and_returns_outcomes():
+def test_physics_backend_builds_and_returns_outcomes(cabinet_belief):
     """No renderer needed: the fixture cabinet's particles (truth, 30 degrees off, a door, 8 degrees off)."""
     domain = ManipulationPOMDP(cabinet_belief(), ManipulationConfig(backend="physics"))
     physics = domain._physics
@@ -188,7 +181,7 @@ def test_physics_backend_builds_and_returns_outcomes():
         ManipulationConfig(backend="mujoco")
 
 
-def test_kinematic_backend_agrees_with_physics_on_the_fixture_opens():
+def test_kinematic_backend_agrees_with_physics_on_the_fixture_opens(cabinet_belief):
     """No renderer needed: every Open hypothesis of the fixture cabinet's drawer (truth, 30 degrees off, a
     door, 8 degrees off) and the door's own / a drawer-style Open, executed on the truth particle."""
     belief = cabinet_belief()

@@ -3,8 +3,6 @@ the same arrays and materials, and the same rendered RGB, depth and link masks."
 from __future__ import annotations
 
 import glob
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +13,7 @@ import perception.world.articulation as articulation  # noqa: E402
 from perception.assets.generator import generate_object  # noqa: E402
 from perception.assets.layout import GeneratorConfig  # noqa: E402
 from perception.assets.loader import load_partnet_mobility  # noqa: E402
+from perception.assets.real import real_assets_dir  # noqa: E402
 from perception.dataset.render_job import RenderJob, render_object  # noqa: E402
 from perception.world.camera import CameraConfig, HeadCamera  # noqa: E402
 from perception.world.obj_visuals import read_simple_obj, render_material  # noqa: E402
@@ -96,7 +95,7 @@ def test_read_simple_obj_reads_a_simple_triangle(tmp_path):
 
 @pytest.mark.render
 def test_real_asset_files_parse_exactly_or_stay_on_the_file_loader():
-    root = Path(os.environ.get("STRUG_ASSETS", "../shared/assets/partnet_mobility"))
+    root = real_assets_dir()
     files = sorted(root.glob("*/textured_objs/*.obj"))
     if not files:
         pytest.skip(f"no real PartNet-Mobility assets under {root}")

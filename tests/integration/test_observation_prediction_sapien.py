@@ -2,20 +2,16 @@
 the true model predicts the after-view within 1 cm (p95), and a wrong joint type is down-weighted."""
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from conftest_world import generated, require_renderer  # noqa: E402
-
 pytestmark = [pytest.mark.render, pytest.mark.slow]
 
 
-def _render_pull(tmp_path: Path, family: str, joint_type: str, amount: float):
+def _render_pull(folder: Path, joint_type: str, amount: float):
     from perception.assets import load_partnet_mobility
     from perception.assets.kinematics import joint_axes
     from perception.observation.prediction import JointHypothesis
@@ -24,7 +20,7 @@ def _render_pull(tmp_path: Path, family: str, joint_type: str, amount: float):
     from perception.world.scene import CabinetWorld
     from perception.world.views import sample_view
 
-    desc = load_partnet_mobility(generated(tmp_path, family, 0))
+    desc = load_partnet_mobility(folder)
     world = CabinetWorld(desc)
     camera = HeadCamera(world.scene, CameraConfig(width=256, height=256, azimuth_deg=(-20.0, -20.0),
                                                   elevation_deg=(25.0, 25.0), target_jitter=0.0))
@@ -56,13 +52,12 @@ def _render_pull(tmp_path: Path, family: str, joint_type: str, amount: float):
 
 @pytest.mark.parametrize("family,joint_type,amount", [("drawers", "prismatic", 0.15), ("doors", "revolute", 0.6)])
 def test_true_model_predicts_the_rendered_after_cloud_and_wrong_joint_type_is_down_weighted(
-        tmp_path, family, joint_type, amount):
-    require_renderer()
+        tmp_path, family, joint_type, amount, renderer, generated):
     from perception.observation.likelihood import ObservationModel, ObservationModelConfig
     from perception.observation.prediction import JointHypothesis, LinkHypothesis, predict_after_points, predicted_scene
     from perception.observation.visibility import seen_before_mask
 
-    frame, camera, before, mask, after, truth, moved, front = _render_pull(tmp_path, family, joint_type, amount)
+    frame, camera, before, mask, after, truth, moved, front = _render_pull(generated(tmp_path, family, 0), joint_type, amount)
     observed = after[seen_before_mask(after, camera, frame.depth)]
     predicted, _ = predict_after_points(before, LinkHypothesis(mask, truth), moved, camera)
     to_obs = cKDTree(observed).query(predicted)[0]

@@ -12,10 +12,6 @@ from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from conftest_world import require_renderer  # noqa: E402
-
 TINY_DETECTOR = ["train.steps=2", "train.checkpoint_every=2", "train.image_every=0", "train.warmup_steps=1",
                  "train.batch_size=2", "train.lr=1e-12", "model.fpn_channels=32", "model.box_head_dim=64", "model.mask_head_channels=32",
                  "model.motion_hidden=64", "model.rpn_batch_size=32", "model.box_batch_size=32",
@@ -28,10 +24,9 @@ def overrides(root: Path) -> list[str]:
         "train_detector": TINY_DETECTOR,
         "collect_interactions": ["object=drawers", "num_objects=1", "configs=1", "pixels=4", "num_shards=1"],
         "train_affordance": ["train.steps=2", "train.checkpoint_every=2", "train.batch_size=2"],
-        "belief": ["views=2", "belief.n_samples=2", "belief.min_detection_points=1", "belief.num_particles=8", "noise.score_threshold=0.0"],
-        "plan": ["episodes=1", "num_particles=8", "solver.num_sims=10", "domain.max_steps=2", "belief_views=2",
-                 "noise.score_threshold=0.0", "belief_config.n_samples=2", "belief_config.min_detection_points=1", "draw_episodes=1",
-                 "object_seed=100003"],
+        "belief": ["detector.views=2", "detector.belief.n_samples=2", "detector.belief.min_detection_points=1",
+                   "detector.belief.num_particles=8", "detector.noise.score_threshold=0.0", "object.seed=100003"],
+        "plan": ["episodes=1", "solver.num_sims=10", "domain.max_steps=2", "draw_episodes=1"],
     }
     out = [f"out_dir={root}", "planner=pomcpow", "hydra.run.dir=" + str(root / "hydra")]
     for name, values in stages.items():
@@ -39,8 +34,9 @@ def overrides(root: Path) -> list[str]:
     return out
 
 
-def test_pipeline_run_tiny_end_to_end(tmp_path):
-    require_renderer()
+@pytest.mark.render
+@pytest.mark.slow
+def test_pipeline_run_tiny_end_to_end(tmp_path, renderer):
     import subprocess
 
     repo = Path(__file__).resolve().parents[2]
@@ -52,6 +48,8 @@ def test_pipeline_run_tiny_end_to_end(tmp_path):
                                       "belief", "plan"}
     assert not any(r["reused"] for r in summary["stages"].values())
     assert summary["plan"]["episodes"] == 1 and any(p.endswith("episode_0.png") for p in summary["pictures"])
+    plan = json.loads((Path(summary["stages"]["plan"]["out_dir"]) / "results.json").read_text())
+    assert plan["belief"] == summary["stages"]["belief"]["out_dir"]  # the plan ran on the belief stage's files
     second = subprocess.run(cmd, cwd=repo, capture_output=True, text=True, timeout=600)
     assert second.returncode == 0, second.stderr[-3000:]
     again = json.loads((tmp_path / "summary.json").read_text())

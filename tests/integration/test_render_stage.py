@@ -2,17 +2,14 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from hydra import compose, initialize_config_dir
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from conftest_world import REPO, real_asset, require_renderer  # noqa: E402
-
 pytestmark = [pytest.mark.render, pytest.mark.slow]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def _cfg(overrides: list[str]):
@@ -26,8 +23,7 @@ def _cfg(overrides: list[str]):
 SMALL = ["num_objects=3", "num_shards=3", "configs=1", "views=2", "object=mixed"]
 
 
-def test_killed_job_resumes_to_the_same_manifest(tmp_path, capsys):
-    require_renderer()
+def test_killed_job_resumes_to_the_same_manifest(tmp_path, capsys, renderer):
     from pipeline.render import run
 
     first = run(_cfg(SMALL + [f"out_dir={tmp_path / 'a'}"]))
@@ -56,8 +52,7 @@ def test_killed_job_resumes_to_the_same_manifest(tmp_path, capsys):
         run(_cfg(SMALL + [f"out_dir={out}", "views=3"]))
 
 
-def test_shard_content_and_coco(tmp_path):
-    require_renderer()
+def test_shard_content_and_coco(tmp_path, renderer):
     from pycocotools import mask as mask_utils
 
     from pipeline.render import run
@@ -88,8 +83,7 @@ def test_shard_content_and_coco(tmp_path):
         assert ann["motion"]["type"] == "translation"
 
 
-def test_real_folder_through_the_same_stage(tmp_path):
-    require_renderer()
+def test_real_folder_through_the_same_stage(tmp_path, renderer, real_asset):
     from pipeline.render import run
 
     folder = real_asset("24644")

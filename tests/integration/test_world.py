@@ -2,25 +2,26 @@
 render with segmentation ids that map to their link names."""
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from conftest_world import FAMILIES, REAL_IDS, generated, real_asset, require_renderer  # noqa: E402
-
-from perception.assets import load_partnet_mobility  # noqa: E402
-from perception.assets.kinematics import link_poses  # noqa: E402
-from perception.world.scene import CabinetWorld, SceneConfig  # noqa: E402
+from perception.assets import load_partnet_mobility
+from perception.assets.kinematics import link_poses
+from perception.assets.layout import FAMILY_KIND_WEIGHTS
+from perception.world.scene import CabinetWorld, SceneConfig
 
 PHYSICS_ONLY = SceneConfig(render=False)
+REAL_IDS = ("40147", "41083", "24644")
+"""The real PartNet-Mobility objects the tests use (found under STRUG_ASSETS)."""
 
 
-def _objects(tmp_path_factory) -> list[Path]:
+@pytest.fixture(scope="module")
+def world_objects(tmp_path_factory, generated) -> list[Path]:
+    """Two generated objects of every family."""
     root = tmp_path_factory.getbasetemp() / "world_objects"
-    return [generated(root, f, s) for f in FAMILIES for s in (0, 1)]
+    return [generated(root, f, s) for f in FAMILY_KIND_WEIGHTS for s in (0, 1)]
 
 
 def _rotation_error_deg(a: np.ndarray, b: np.ndarray) -> float:
@@ -28,8 +29,8 @@ def _rotation_error_deg(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.degrees(np.arccos(np.clip(cos, -1, 1))))
 
 
-def test_every_family_builds_and_every_joint_moves_through_its_limits(tmp_path_factory):
-    for folder in _objects(tmp_path_factory):
+def test_every_family_builds_and_every_joint_moves_through_its_limits(world_objects):
+    for folder in world_objects:
         world = CabinetWorld(load_partnet_mobility(folder), PHYSICS_ONLY)
         for target in (world.lower, world.upper, (world.lower + world.upper) / 2, world.lower):
             world.set_joint_positions(target)
@@ -55,19 +56,19 @@ def _check_fk(folder: Path, rng: np.random.Generator) -> None:
             assert _rotation_error_deg(fk[name], sim[name]) < 0.5, (folder.name, name)
 
 
-def test_loader_fk_agrees_with_sapien_generated(tmp_path_factory):
+def test_loader_fk_agrees_with_sapien_generated(world_objects):
     rng = np.random.default_rng(0)
-    for folder in _objects(tmp_path_factory):
+    for folder in world_objects:
         _check_fk(folder, rng)
 
 
 @pytest.mark.parametrize("asset_id", REAL_IDS)
-def test_loader_fk_agrees_with_sapien_real(asset_id):
+def test_loader_fk_agrees_with_sapien_real(asset_id, real_asset):
     _check_fk(real_asset(asset_id), np.random.default_rng(1))
 
 
 @pytest.mark.parametrize("source", ["mixed", "doors", *REAL_IDS])
-def test_object_at_rest_does_not_drift_over_two_seconds(tmp_path_factory, source):
+def test_object_at_rest_does_not_drift_over_two_seconds(tmp_path_factory, source, real_asset, generated):
     folder = real_asset(source) if source in REAL_IDS else generated(tmp_path_factory.getbasetemp() / "rest", source, 3)
     world = CabinetWorld(load_partnet_mobility(folder), PHYSICS_ONLY)
     q = world.sample_joint_positions(np.random.default_rng(2), open_probability=1.0)
@@ -81,7 +82,7 @@ def test_object_at_rest_does_not_drift_over_two_seconds(tmp_path_factory, source
     assert max(np.linalg.norm(after[n][:3, 3] - before[n][:3, 3]) for n in before) < 2e-3
 
 
-def test_base_is_free_and_has_mass(tmp_path_factory):
+def test_base_is_free_and_has_mass(tmp_path_factory, generated):
     world = CabinetWorld(load_partnet_mobility(generated(tmp_path_factory.getbasetemp() / "free", "drawers", 0)),
                          PHYSICS_ONLY)
     assert sum(link.mass for link in world.articulation.get_links()) > 1.0
@@ -90,8 +91,7 @@ def test_base_is_free_and_has_mass(tmp_path_factory):
 
 @pytest.mark.render
 @pytest.mark.parametrize("asset_id", REAL_IDS)
-def test_real_asset_renders_and_segmentation_maps_to_links(asset_id):
-    require_renderer()
+def test_real_asset_renders_and_segmentation_maps_to_links(asset_id, renderer, real_asset):
     from perception.world.camera import CameraConfig, HeadCamera
     from perception.world.views import object_bounds, sample_view
 

@@ -1,26 +1,21 @@
 """ArticulatedCabinet-v0 through gymnasium.make: state and camera observations, free base at rest."""
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import pytest
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from conftest_world import require_renderer  # noqa: E402
 
 gym = pytest.importorskip("gymnasium")
 
 
 def _make(**kwargs):
-    require_renderer()  # ManiSkill needs a render device even with obs_mode="state" (PLATFORM.md)
+    """The env; ManiSkill needs a render device even with obs_mode="state" (docs/platform.md): the tests ask for one."""
     import perception.world.maniskill_env  # noqa: F401  (registers the env)
 
     return gym.make("ArticulatedCabinet-v0", **kwargs)
 
 
 @pytest.mark.render
-def test_state_env_steps_and_the_object_stays_put():
+@pytest.mark.slow
+def test_state_env_steps_and_the_object_stays_put(renderer):
     env = _make(obs_mode="state", robot_uids="panda")
     try:
         obs, _ = env.reset(seed=0)
@@ -35,7 +30,7 @@ def test_state_env_steps_and_the_object_stays_put():
 
 @pytest.mark.render
 @pytest.mark.slow
-def test_fetch_with_a_camera():
+def test_fetch_with_a_camera(renderer):
     env = _make(obs_mode="rgbd", robot_uids="fetch", family="doors")
     try:
         obs, _ = env.reset(seed=0)

@@ -2,17 +2,15 @@
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from conftest_world import FAMILIES  # noqa: E402
+from perception.assets import load_partnet_mobility
+from perception.assets.generator import generate_object
+from perception.assets.layout import FAMILY_KIND_WEIGHTS, GeneratorConfig
 
-from perception.assets import load_partnet_mobility  # noqa: E402
-from perception.assets.generator import generate_object  # noqa: E402
-from perception.assets.layout import GeneratorConfig  # noqa: E402
+FAMILIES = tuple(FAMILY_KIND_WEIGHTS)
 
 
 def _files(folder: Path) -> dict[str, bytes]:

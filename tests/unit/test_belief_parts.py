@@ -1,32 +1,27 @@
-"""The belief stage's parts on a ray-cast box scene (tests/belief_synthetic.py): fused cloud without floor and
-table, pixel -> point map, face proposals that contain the true hinge, association across views, particles
+"""The belief stage's parts on a ray-cast box scene (``box_scene``, tests/unit/conftest.py): fused cloud without
+floor and table, pixel -> point map, face proposals that contain the true hinge, association across views, particles
 with every field, seeded determinism, and the bad-input cases (no depth, empty cloud, no detection)."""
 from __future__ import annotations
 
 import dataclasses
 import logging
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from belief_synthetic import BOXES, DOOR, DOOR_HINGE, FakePredictor, render, two_views  # noqa: E402
-
-from perception.belief.build import build_belief, detect_links  # noqa: E402
-from perception.belief.cloud import fuse_views  # noqa: E402
-from perception.belief.config import BeliefConfig, BeliefError  # noqa: E402
-from perception.belief.coverage import axis_angle_deg, joint_matches, link_coverage, point_line_distance  # noqa: E402
-from perception.belief.particles import PRISMATIC, REVOLUTE, KinematicBelief  # noqa: E402
-from perception.belief.proposals import geometric_proposals  # noqa: E402
+from perception.belief.build import build_belief, detect_links
+from perception.belief.cloud import fuse_views
+from perception.belief.config import BeliefConfig, BeliefError
+from perception.belief.coverage import axis_angle_deg, joint_matches, link_coverage, point_line_distance
+from perception.belief.particles import PRISMATIC, REVOLUTE, KinematicBelief
+from perception.belief.proposals import geometric_proposals
 
 CONFIG = BeliefConfig(num_particles=40, n_samples=2)
 
 
 @pytest.fixture(scope="module")
-def frames():
-    return two_views()
+def frames(box_scene):
+    return box_scene.two_views()
 
 
 def fuse(frames, config=CONFIG):
@@ -34,9 +29,9 @@ def fuse(frames, config=CONFIG):
                       np.stack([f.extrinsics for f in frames]), config, np.stack([f.entity_ids for f in frames]))
 
 
-def test_fused_cloud_drops_floor_and_table_and_keeps_the_object(frames):
+def test_fused_cloud_drops_floor_and_table_and_keeps_the_object(frames, box_scene):
     cloud = fuse(frames)
-    assert set(np.unique(cloud.entity)) == {3, DOOR}
+    assert set(np.unique(cloud.entity)) == {3, box_scene.door}
     assert cloud.support_heights == pytest.approx((0.0, 0.5), abs=2e-3)
     # One point per occupied 1 cm voxel: no two points share a voxel.
     keys = np.floor(cloud.points / CONFIG.voxel).astype(int)
@@ -44,11 +39,11 @@ def test_fused_cloud_drops_floor_and_table_and_keeps_the_object(frames):
     assert np.allclose(np.linalg.norm(cloud.normals, axis=1), 1.0)
 
 
-def test_pixel_index_maps_object_pixels_to_their_points(frames):
+def test_pixel_index_maps_object_pixels_to_their_points(frames, box_scene):
     cloud = fuse(frames)
     for v, frame in enumerate(frames):
         idx = cloud.pixel_index[v]
-        on_object = np.isin(frame.entity_ids, [3, DOOR])
+        on_object = np.isin(frame.entity_ids, [3, box_scene.door])
         assert not (idx >= 0)[~on_object].any()  # no floor or table pixel maps to a point
         pts, pix = frame.points_world()
         sel = idx[pix[:, 0], pix[:, 1]]
@@ -61,33 +56,33 @@ def test_pixel_index_maps_object_pixels_to_their_points(frames):
     assert cloud.visible.any(axis=0).all()
 
 
-def test_a_view_without_depth_points_is_a_clear_error(frames):
-    sky = render((-1.6, 0.0, 1.3), target=(-1.5, 0.0, 5.0), boxes={})  # nothing in view
+def test_a_view_without_depth_points_is_a_clear_error(frames, box_scene):
+    sky = box_scene.render((-1.6, 0.0, 1.3), target=(-1.5, 0.0, 5.0), boxes={})  # nothing in view
     with pytest.raises(BeliefError, match="view 1 has no depth points"):
         fuse([frames[0], sky])
 
 
-def test_a_cloud_of_a_bare_floor_is_a_clear_error():
+def test_a_cloud_of_a_bare_floor_is_a_clear_error(box_scene):
     # A horizontal surface is only a support with something above it, so a bare floor stays in the cloud,
     # and is refused as a cloud with no object in it. (An empty table would become the "object": its sides
     # stand on the floor.)
-    bare = {1: BOXES[1]}
-    views = [render((-1.6, 0.4, 1.3), boxes=bare), render((-1.5, -0.5, 1.1), boxes=bare)]
+    bare = {1: box_scene.boxes[1]}
+    views = [box_scene.render((-1.6, 0.4, 1.3), boxes=bare), box_scene.render((-1.5, -0.5, 1.1), boxes=bare)]
     with pytest.raises(BeliefError, match="only a horizontal surface"):
         fuse(views)
 
 
-def test_face_proposals_contain_the_true_hinge_and_open_toward_the_viewer(frames):
+def test_face_proposals_contain_the_true_hinge_and_open_toward_the_viewer(frames, box_scene):
     cloud = fuse(frames)
-    door = cloud.entity == DOOR
+    door = cloud.entity == box_scene.door
     viewer = cloud.camera_centers.mean(axis=0)
     types, axes, origins, across = geometric_proposals(cloud.points[door], cloud.normals[door], viewer)
     assert types.tolist() == [PRISMATIC] + [REVOLUTE] * 4
     # Prismatic: along the door's normal (-x), toward the cameras.
     assert axes[0] @ [-1.0, 0.0, 0.0] > 0.99
-    matches = joint_matches(types, axes, origins, DOOR_HINGE)
-    assert matches.sum() == 1, (axis_angle_deg(axes, DOOR_HINGE.axis), point_line_distance(DOOR_HINGE.origin,
-                                                                                         origins, axes))
+    hinge = box_scene.door_hinge
+    matches = joint_matches(types, axes, origins, hinge)
+    assert matches.sum() == 1, (axis_angle_deg(axes, hinge.axis), point_line_distance(hinge.origin, origins, axes))
     # A small positive rotation about every revolute proposal moves the face centre toward the viewer.
     centre = cloud.points[door].mean(axis=0)
     for a, o in zip(axes[1:], origins[1:]):
@@ -95,16 +90,17 @@ def test_face_proposals_contain_the_true_hinge_and_open_toward_the_viewer(frames
     assert np.allclose(np.abs(across[1:] @ axes[1:].T).diagonal(), 0.0)  # jitter runs across the edge
 
 
-def test_detections_from_both_views_associate_into_one_link(frames):
-    obs = detect_links(frames, FakePredictor(frames), CONFIG, np.random.default_rng(0))
+def test_detections_from_both_views_associate_into_one_link(frames, box_scene):
+    obs = detect_links(frames, box_scene.predictor(frames), CONFIG, np.random.default_rng(0))
     assert obs.links.num_links == 1 and obs.links.stats["detections"] == 2 * CONFIG.n_samples
-    door = obs.cloud.entity == DOOR
+    door = obs.cloud.entity == box_scene.door
     assert (obs.links.segments[0] == door).mean() > 0.98
     assert obs.links.labels.tolist() == [1]  # door
 
 
-def test_belief_has_m_particles_with_every_field(frames, tmp_path):
-    belief, obs = build_belief(frames, FakePredictor(frames), CONFIG, np.random.default_rng(0), {"object": "boxes"})
+def test_belief_has_m_particles_with_every_field(frames, tmp_path, box_scene):
+    predictor = box_scene.predictor(frames)
+    belief, obs = build_belief(frames, predictor, CONFIG, np.random.default_rng(0), {"object": "boxes"})
     m, k = CONFIG.num_particles, 1
     assert belief.joint_type.shape == (m, k) and belief.axis.shape == (m, k, 3) and belief.origin.shape == (m, k, 3)
     assert belief.lower.shape == belief.upper.shape == belief.current.shape == (m, k)
@@ -115,14 +111,15 @@ def test_belief_has_m_particles_with_every_field(frames, tmp_path):
     assert np.allclose(belief.weights(), 1.0 / m)
     assert belief.meta["object"] == "boxes" and np.shape(belief.meta["joint_source"]) == (m, k)
     assert belief.extrinsics.shape == (2, 4, 4) and belief.image_size == (96, 96)
-    assert link_coverage(belief, DOOR_HINGE, obs.cloud.entity == DOOR)["covered"]
+    assert link_coverage(belief, box_scene.door_hinge, obs.cloud.entity == box_scene.door)["covered"]
     loaded = KinematicBelief.load(belief.save(tmp_path / "belief.npz"))
     assert np.array_equal(loaded.axis, belief.axis) and loaded.meta["joint_source"] == belief.meta["joint_source"]
 
 
-def test_detector_hypotheses_open_toward_the_viewer(frames):
+def test_detector_hypotheses_open_toward_the_viewer(frames, box_scene):
     config = dataclasses.replace(CONFIG, geometric_fraction=0.0)
-    belief, obs = build_belief(frames, FakePredictor(frames, axis_error_deg=0.0), config, np.random.default_rng(0))
+    predictor = box_scene.predictor(frames, axis_error_deg=0.0)
+    belief, obs = build_belief(frames, predictor, config, np.random.default_rng(0))
     assert set(np.ravel(belief.meta["joint_source"])) == {0}
     centre = obs.cloud.points[obs.links.segments[0]].mean(axis=0)
     viewer = obs.cloud.camera_centers.mean(axis=0)
@@ -131,37 +128,38 @@ def test_detector_hypotheses_open_toward_the_viewer(frames):
         assert velocity @ (viewer - centre) > 0
 
 
-def test_geometric_fraction_one_uses_geometry_only(frames):
+def test_geometric_fraction_one_uses_geometry_only(frames, box_scene):
     config = dataclasses.replace(CONFIG, geometric_fraction=1.0)
-    belief, _ = build_belief(frames, FakePredictor(frames), config, np.random.default_rng(0))
+    belief, _ = build_belief(frames, box_scene.predictor(frames), config, np.random.default_rng(0))
     assert set(np.ravel(belief.meta["joint_source"])) == {1}
     assert set(belief.joint_type.ravel()) <= {PRISMATIC, REVOLUTE}
 
 
-def test_same_seed_same_belief_other_seed_other_belief(frames):
-    a, _ = build_belief(frames, FakePredictor(frames), CONFIG, np.random.default_rng(3))
-    b, _ = build_belief(frames, FakePredictor(frames), CONFIG, np.random.default_rng(3))
-    c, _ = build_belief(frames, FakePredictor(frames), CONFIG, np.random.default_rng(4))
+def test_same_seed_same_belief_other_seed_other_belief(frames, box_scene):
+    a, _ = build_belief(frames, box_scene.predictor(frames), CONFIG, np.random.default_rng(3))
+    b, _ = build_belief(frames, box_scene.predictor(frames), CONFIG, np.random.default_rng(3))
+    c, _ = build_belief(frames, box_scene.predictor(frames), CONFIG, np.random.default_rng(4))
     for name in ("joint_type", "axis", "origin", "upper", "segments"):
         assert np.array_equal(getattr(a, name), getattr(b, name))
     assert not np.array_equal(a.origin, c.origin)
 
 
-def test_no_detection_in_any_view_is_a_clear_error(frames):
+def test_no_detection_in_any_view_is_a_clear_error(frames, box_scene):
     with pytest.raises(BeliefError, match="no detection in any of the 2 views"):
-        detect_links(frames, FakePredictor(frames, empty_views=(0, 1)), CONFIG, np.random.default_rng(0))
+        detect_links(frames, box_scene.predictor(frames, empty_views=(0, 1)), CONFIG, np.random.default_rng(0))
 
 
-def test_a_view_without_detections_falls_back_on_the_others_with_a_warning(frames, caplog):
+def test_a_view_without_detections_falls_back_on_the_others_with_a_warning(frames, caplog, box_scene):
     with caplog.at_level(logging.WARNING, logger="perception.belief.build"):
-        belief, obs = build_belief(frames, FakePredictor(frames, empty_views=(1,)), CONFIG, np.random.default_rng(0))
+        predictor = box_scene.predictor(frames, empty_views=(1,))
+        belief, obs = build_belief(frames, predictor, CONFIG, np.random.default_rng(0))
     assert "views [1] have no detection" in caplog.text
     assert belief.num_links == 1 and belief.meta["views_without_detections"] == [1]
     assert obs.cloud.visible[1].any()  # its points are still in the cloud
 
 
-def test_masks_off_the_object_are_a_clear_error(frames):
-    predictor = FakePredictor(frames)
+def test_masks_off_the_object_are_a_clear_error(frames, box_scene):
+    predictor = box_scene.predictor(frames)
     original = predictor.predict
 
     def on_background(images, n_samples, rng, depth=None):
@@ -176,8 +174,8 @@ def test_masks_off_the_object_are_a_clear_error(frames):
         detect_links(frames, predictor, CONFIG, np.random.default_rng(0))
 
 
-def test_wrong_image_size_is_refused(frames):
-    predictor = FakePredictor(frames)
+def test_wrong_image_size_is_refused(frames, box_scene):
+    predictor = box_scene.predictor(frames)
     predictor.model.config = dataclasses.replace(predictor.model.config, image_size=128)
     with pytest.raises(BeliefError, match="views are 96x96 px but the detector expects 128x128"):
         detect_links(frames, predictor, CONFIG, np.random.default_rng(0))

@@ -2,17 +2,13 @@
 from __future__ import annotations
 
 import shutil
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from conftest_world import generated, real_asset  # noqa: E402
-
-from perception.assets import AssetError, load_partnet_mobility  # noqa: E402
-from perception.assets.kinematics import joint_axes, link_poses  # noqa: E402
+from perception.assets import AssetError, load_partnet_mobility
+from perception.assets.kinematics import joint_axes, link_poses
 
 EXPECTED = {  # from SOURCES.md: links incl. base, movable joint types
     "40147": (4, ["revolute", "prismatic"], "StorageFurniture"),
@@ -22,7 +18,7 @@ EXPECTED = {  # from SOURCES.md: links incl. base, movable joint types
 
 
 @pytest.mark.parametrize("asset_id", sorted(EXPECTED))
-def test_real_asset_loads(asset_id):
+def test_real_asset_loads(asset_id, real_asset):
     desc = load_partnet_mobility(real_asset(asset_id))
     n_links, types, category = EXPECTED[asset_id]
     assert len(desc.links) == n_links and [j.type for j in desc.movable_joints] == types
@@ -36,15 +32,14 @@ def test_real_asset_loads(asset_id):
             assert v.geometry.mesh.is_file()
 
 
-def test_flipped_door_axis_and_negative_zero_lower():
+def test_flipped_door_axis_and_negative_zero_lower(real_asset):
     desc = load_partnet_mobility(real_asset("41083"))
     j1 = desc.joint("joint_1")  # lower="-0.0", axis 0 -1 0, upper positive (SOURCES.md)
     assert j1.lower == 0.0 and np.copysign(1.0, j1.lower) == 1.0
     assert np.allclose(j1.axis, [0, -1, 0]) and np.isclose(j1.upper, np.pi / 2)
 
 
-def _malformed(tmp_path: Path, old: str, new: str) -> Path:
-    src = real_asset("40147")
+def _malformed(src: Path, tmp_path: Path, old: str, new: str) -> Path:
     dst = tmp_path / "40147"
     dst.mkdir()
     (dst / "textured_objs").symlink_to(src / "textured_objs")
@@ -69,23 +64,23 @@ def _malformed(tmp_path: Path, old: str, new: str) -> Path:
     ],
     ids=["non_numeric_limit", "missing_mesh", "unknown_joint_type", "missing_parent_link", "bad_axis"],
 )
-def test_malformed_copy_fails_with_named_error(tmp_path, old, new, pattern):
-    folder = _malformed(tmp_path, old, new)
+def test_malformed_copy_fails_with_named_error(tmp_path, old, new, pattern, real_asset):
+    folder = _malformed(real_asset("40147"), tmp_path, old, new)
     with pytest.raises(AssetError, match=pattern) as info:
         load_partnet_mobility(folder)
     assert str(folder) in str(info.value)
 
 
-def test_missing_urdf_and_bad_semantics_are_named(tmp_path):
+def test_missing_urdf_and_bad_semantics_are_named(tmp_path, real_asset):
     with pytest.raises(AssetError, match="no mobility.urdf"):
         load_partnet_mobility(tmp_path)
-    folder = _malformed(tmp_path, "<robot", "<robot")
+    folder = _malformed(real_asset("40147"), tmp_path, "<robot", "<robot")
     (folder / "semantics.txt").write_text("link_7 slider drawer\n")
     with pytest.raises(AssetError, match=r"semantics\.txt:1: link 'link_7'"):
         load_partnet_mobility(folder)
 
 
-def test_fk_moves_drawer_along_its_axis_and_keeps_door_axis(tmp_path):
+def test_fk_moves_drawer_along_its_axis_and_keeps_door_axis(tmp_path, generated):
     desc = load_partnet_mobility(generated(tmp_path, "drawers", 2))
     q = desc.limits()[:, 1]
     closed, opened = link_poses(desc), link_poses(desc, q)
@@ -96,3 +91,4 @@ def test_fk_moves_drawer_along_its_axis_and_keeps_door_axis(tmp_path):
         assert np.allclose(axis, [-1, 0, 0], atol=1e-9)  # drawers pull out towards world -x
     with pytest.raises(ValueError, match="expected"):
         link_poses(desc, [0.0] * (len(q) + 1))
+

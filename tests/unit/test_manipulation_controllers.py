@@ -1,26 +1,19 @@
 """The controllers every executor shares (``controllers.drag_plan``), the kinematic backend's rigid-grasp carry,
-and the rigid grasp's rotation helpers; no SAPIEN scene (tests/manipulation_fixtures.py cabinet)."""
+and the rigid grasp's rotation helpers; no SAPIEN scene (the ``cabinet_belief`` fixture of tests/conftest.py)."""
 from __future__ import annotations
-
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from manipulation_fixtures import cabinet_belief  # noqa: E402
-
-from perception.world.gripper import DragConfig, _exp, _rotvec  # noqa: E402
-from robot.controllers import drag_plan  # noqa: E402
-from robot.config import ManipulationConfig  # noqa: E402
-from robot.domain import ManipulationPOMDP  # noqa: E402
-from robot.kinematics import PRISMATIC, REVOLUTE, Joint, deviation, rotation  # noqa: E402
+from perception.world.gripper import DragConfig, _exp, _rotvec
+from robot.controllers import drag_plan
+from robot.config import ManipulationConfig
+from robot.domain import ManipulationPOMDP
+from robot.kinematics import PRISMATIC, REVOLUTE, Joint, deviation, rotation
 
 
 @pytest.fixture
-def domain() -> ManipulationPOMDP:
+def domain(cabinet_belief) -> ManipulationPOMDP:
     return ManipulationPOMDP(cabinet_belief(), ManipulationConfig())
 
 

@@ -1,28 +1,21 @@
-"""The manipulation POMDP's kinematic backend on a hand-made cabinet belief (tests/manipulation_fixtures.py)."""
+"""The manipulation POMDP's kinematic backend on a hand-made cabinet belief (``cabinet_belief``, tests/conftest.py)."""
 from __future__ import annotations
-
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from manipulation_fixtures import cabinet_belief  # noqa: E402
-
-from perception.belief.particles import KinematicBelief  # noqa: E402
-from planning.core.belief import ParticleBelief  # noqa: E402
-from robot.config import ManipulationConfig  # noqa: E402
-from robot.domain import ManipulationPOMDP  # noqa: E402
-from robot.episode import initial_belief  # noqa: E402
-from robot.kinematics import (PRISMATIC, REVOLUTE, Joint, compliant_pull,  # noqa: E402
+from perception.belief.particles import KinematicBelief
+from planning.core.belief import ParticleBelief
+from robot.config import ManipulationConfig
+from robot.domain import ManipulationPOMDP
+from robot.episode import initial_belief
+from robot.kinematics import (PRISMATIC, REVOLUTE, Joint, compliant_pull,
                                                      deviation, follow, holding_limit)
-from planning.solvers.registry import make_solver  # noqa: E402
+from planning.solvers.registry import make_solver
 
 
 @pytest.fixture
-def domain() -> ManipulationPOMDP:
+def domain(cabinet_belief) -> ManipulationPOMDP:
     return ManipulationPOMDP(cabinet_belief(), ManipulationConfig(task="open_drawer", target_link=0))
 
 
@@ -97,7 +90,7 @@ def test_follow_and_deviation_are_exact():
     assert q == pytest.approx(np.pi / 2)
 
 
-def test_bad_config_and_target():
+def test_bad_config_and_target(cabinet_belief):
     with pytest.raises(ValueError, match="task"):
         ManipulationConfig(task="open_window")
     with pytest.raises(ValueError, match="target_link=5"):
@@ -111,7 +104,7 @@ def test_solvers_plan_on_the_domain(domain, solver):
     domain.action_schema.validate(action)
 
 
-def test_belief_file_round_trip(tmp_path):
+def test_belief_file_round_trip(tmp_path, cabinet_belief):
     belief = cabinet_belief({"object": "fixture"})
     loaded = KinematicBelief.load(belief.save(tmp_path / "belief.npz"))
     assert loaded.meta["object"] == "fixture" and np.array_equal(loaded.joint_type, belief.joint_type)
@@ -132,14 +125,14 @@ def test_max_backup_prefers_finishing_over_free_pulls(domain):
         assert action[0] == "Pick"
 
 
-def test_search_option_validation():
+def test_search_option_validation(cabinet_belief):
     with pytest.raises(ValueError, match="backup"):
         make_solver("pomcpow", ManipulationPOMDP(cabinet_belief()), backup="median")
     with pytest.raises(ValueError, match="final_action"):
         make_solver("strug", ManipulationPOMDP(cabinet_belief()), final_action="best")
 
 
-def test_affordance_scores_bias_pull_grasps():
+def test_affordance_scores_bias_pull_grasps(cabinet_belief):
     belief = cabinet_belief()
     scores = np.zeros(len(belief.points))
     top_row = belief.segments[0] & (belief.points[:, 2] > 0.66)  # the drawer front's top strip only
@@ -162,7 +155,7 @@ def test_open_hypotheses_follow_the_current_belief(domain):
         assert domain.model.controller_joint(0, 0, u)[0] == 3  # only particle 3 carries weight
 
 
-def test_pull_near_a_hinge_cannot_beat_the_holding_drive():
+def test_pull_near_a_hinge_cannot_beat_the_holding_drive(cabinet_belief):
     """Regression (issue 7, open_door): every 5 cm pull used to follow the joint to the point nearest its
     target, so a grasp 2-4 cm from a hinge promised a ~1 rad swing (a very informative pull) that the judge
     never showed: 15 N x 0.027 m = 0.41 N m cannot beat the 0.5 N m holding drive, so STRUG pulled there ten

@@ -1,6 +1,6 @@
 """Kinematic vs physics dynamics backend against the judge (issue 7, section 1).
 
-Fixed cases (``robot.backend_cases``): generated objects of the given families and
+Fixed cases (``backend_cases.py``): generated objects of the given families and
 seeds; per object the first ``--links`` candidate links; per link an Open executing each hypothesis of an
 oracle belief (truth, axis tilted by 10/20/30/40 degrees, type-flipped) and PullH / PullV / Push at the face
 centre (``--pull-grasps`` adds other face cells: near a hinge a 15 N pull cannot beat the holding drive).
@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-from robot.backend_cases import TILTS_DEG, fixed_cases, judged_object, run_case
+from backend_cases import TILTS_DEG, fixed_cases, judged_object, run_case
 from robot.config import ManipulationConfig
 from robot.judge import JUDGE_SCENE
 from robot.physics_backend import PhysicsBackend, PhysicsBackendConfig

@@ -1,6 +1,6 @@
 """The handle's say on a door's hinge side (``RefineConfig.handle_*``): on ground-truth masks and on a detector's.
 
-    python benchmarks/detector_handle_hinge.py [--checkpoint <run>/checkpoints/step_0004500.pt] \
+    python benchmarks/studies/detector_handle_hinge.py [--checkpoint <run>/checkpoints/step_0004500.pt] \
         [--datasets data/render/det_tune]
 
 ``gt_masks``: for every visible revolute part of the splits, the refinement's frame is built from its
@@ -14,21 +14,17 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import sys
-from pathlib import Path
 
 import numpy as np
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from benchmarks.detector_common import load_splits, parser  # noqa: E402
-from perception.detector.checkpoint import load_detector  # noqa: E402
-from perception.detector.config import DetectorConfig  # noqa: E402
-from perception.detector.dataset import ShardDataset, back_project  # noqa: E402
-from perception.detector.evaluate import collect  # noqa: E402
-from perception.detector.metrics import axis_angle_deg, opd_metrics  # noqa: E402
-from perception.detector.refine import REVOLUTE, RefineConfig, part_frame, refine_detections, refine_joint  # noqa: E402
+from detector_common import load_splits, parser
+from perception.detector.checkpoint import load_detector
+from perception.detector.config import DetectorConfig
+from perception.detector.dataset import ShardDataset, back_project
+from perception.detector.evaluate import collect
+from perception.detector.metrics import axis_angle_deg, opd_metrics
+from perception.detector.refine import REVOLUTE, RefineConfig, part_frame, refine_detections, refine_joint
 
 VARIANTS = {"no_handle": dict(handle_hinge=False), "depth": {}, "depth_color": dict(handle_color=0.2)}
 """Refinements compared: without the handle rule, the default (the depth cue), depth and colour cues."""

@@ -1,6 +1,6 @@
 """OPD metrics of a trained detector for several box-NMS IoU thresholds (``DetectorConfig.nms_iou``).
 
-    python benchmarks/detector_nms.py --checkpoint <run>/checkpoints/step_0004500.pt \
+    python benchmarks/studies/detector_nms.py --checkpoint <run>/checkpoints/step_0004500.pt \
         [--dataset data/render/det_tune --nms 0.1,0.2,0.25,0.3,0.35,0.4,0.5,0.7]
 
 Run it on a split that is never reported on (the default: object seeds from 400000, rendered with
@@ -12,16 +12,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
-from pathlib import Path
 
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from perception.detector.checkpoint import load_detector  # noqa: E402
-from perception.detector.dataset import ShardDataset  # noqa: E402
-from perception.detector.evaluate import evaluate_detector  # noqa: E402
+from perception.detector.checkpoint import load_detector
+from perception.detector.dataset import ShardDataset
+from perception.detector.evaluate import evaluate_detector
 
 
 def main() -> None:

@@ -1,6 +1,6 @@
 """OPD metrics of a trained detector with and without the category's type prior (``model.type_prior``).
 
-    python benchmarks/detector_type_prior.py --checkpoint <run>/checkpoints/step_0004500.pt \
+    python benchmarks/studies/detector_type_prior.py --checkpoint <run>/checkpoints/step_0004500.pt \
         [--train-dataset data/render/det_train --datasets data/render/det_heldout,data/render/det_val,data/render/det_test]
 
 For a checkpoint trained before ``PartDetector.type_counts`` existed: the counts are taken from its training
@@ -11,15 +11,11 @@ Prints one JSON line.
 from __future__ import annotations
 
 import json
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from benchmarks.detector_common import model_and_data, parser  # noqa: E402
-from perception.detector.dataset import ShardDataset  # noqa: E402
-from perception.detector.evaluate import collect_splits, pooled  # noqa: E402
-from perception.detector.metrics import opd_metrics  # noqa: E402
+from detector_common import model_and_data, parser
+from perception.detector.dataset import ShardDataset
+from perception.detector.evaluate import collect_splits, pooled
+from perception.detector.metrics import opd_metrics
 
 
 def pooled_metrics(model, splits: list[ShardDataset]) -> dict:

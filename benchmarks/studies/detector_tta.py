@@ -1,6 +1,6 @@
 """OPD metrics of a trained detector with and without mirror test-time augmentation (``model.flip_tta``).
 
-    python benchmarks/detector_tta.py --checkpoint <run>/checkpoints/step_0004500.pt \
+    python benchmarks/studies/detector_tta.py --checkpoint <run>/checkpoints/step_0004500.pt \
         [--datasets data/render/det_heldout,data/render/det_val,data/render/det_test]
 
 The splits are scored pooled, as the eval stage pools a list, axes refined on depth, once detecting on each
@@ -11,15 +11,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import sys
 import time
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from benchmarks.detector_common import model_and_data, parser  # noqa: E402
-from perception.detector.evaluate import collect_splits, pooled  # noqa: E402
-from perception.detector.metrics import opd_metrics  # noqa: E402
+from detector_common import model_and_data, parser
+from perception.detector.evaluate import collect_splits, pooled
+from perception.detector.metrics import opd_metrics
 
 
 def main() -> None:

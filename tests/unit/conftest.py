@@ -1,4 +1,4 @@
-"""A ray-cast box scene for the belief tests (imported by path; no SAPIEN, no detector).
+"""Fixtures of the unit tests: ``box_scene``, a ray-cast box scene for the belief tests (no SAPIEN, no detector).
 
 Floor (entity 1), table (2, top at z = 0.5), a cabinet body (3, front face at x = -0.2) and a left-hinged
 door (4) on its front, seen by OpenCV pinhole cameras. World z up, metres. A ``FakePredictor`` returns the
@@ -7,8 +7,10 @@ door's true mask (from the entity ids) as its detections, so the stage runs end 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 from perception.belief.coverage import TrueJoint
 from perception.world.camera import Frame
@@ -107,3 +109,11 @@ class FakePredictor:
                        "axis": (rot @ self.axis_world)[None], "origin": (rot @ self.origin_world + trans)[None]}
             out.append([dict(det) for _ in range(n_samples)])
         return out
+
+
+@pytest.fixture(scope="session")
+def box_scene() -> SimpleNamespace:
+    """The box scene: ``boxes``, ``door`` (its entity id), ``door_hinge`` (its TrueJoint), ``render(eye, ...)``,
+    ``two_views(size)`` and ``predictor(frames, ...)`` (a ``FakePredictor``)."""
+    return SimpleNamespace(boxes=BOXES, door=DOOR, door_hinge=DOOR_HINGE, render=render, two_views=two_views,
+                           predictor=FakePredictor)

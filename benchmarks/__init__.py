@@ -1,0 +1,1 @@
+"""Speed benchmarks (scripts that print one JSON line); see benchmarks/README.md."""
