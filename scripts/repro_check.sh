@@ -39,7 +39,7 @@ a, b = (json.loads((root / f"repro_{r}" / "eval" / "metrics.json").read_text()) 
 drop = {"checkpoint", "dataset", "out_dir"}
 same = {k: a[k] == b[k] for k in a if k not in drop}
 ck = [sorted((root / f"repro_{r}" / "checkpoints").glob("step_*.pt"))[-1] for r in "ab"]
-wa, wb = (torch.load(c, map_location="cpu", weights_only=False)["model"] for c in ck)
+wa, wb = (torch.load(c, map_location="cpu", weights_only=True)["model"] for c in ck)
 weights = all(torch.equal(wa[n], wb[n]) for n in wa) and wa.keys() == wb.keys()
 print(json.dumps({"identical": all(same.values()), "differs": [k for k, v in same.items() if not v],
                   "weights_identical": weights, "checkpoints": [str(c) for c in ck]}))

@@ -24,9 +24,12 @@ from torch.utils.tensorboard import SummaryWriter
 from tqdm import tqdm
 
 from perception.affordance.model import ActionabilityUNet, UNetConfig
-from perception.detector.checkpoint import CheckpointError, checkpoint_path, latest_checkpoint, save_atomic
+from perception.checkpoint_io import CheckpointError, checkpoint_path, read_checkpoint, resume_checkpoint, save_atomic
 from perception.detector.dataset import DatasetError, read_manifest
 from perception.detector.train import batch_indices
+
+KIND = "affordance"
+"""``kind`` of an actionability checkpoint (``perception.checkpoint_io``)."""
 
 
 @dataclass(frozen=True)
@@ -132,16 +135,17 @@ def train_affordance(dataset_dir: str | Path, out_dir: str | Path, model_cfg: UN
         torch.manual_seed(cfg.seed)
         model = ActionabilityUNet(model_cfg).to(device).train()
         optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay)
-        start, last = 0, latest_checkpoint(out_dir)
+        start = 0
+        last, ckpt = resume_checkpoint(out_dir, KIND, device)
         if last is not None:
-            ckpt = torch.load(last, map_location=device, weights_only=False)
-            if ckpt.get("model_config") != model_cfg.as_dict() or ckpt.get("identity") != identity:
+            if ckpt["model_config"] != model_cfg.as_dict() or ckpt.get("identity") != identity:
                 raise CheckpointError(f"{last}: written for another model/training config or dataset; use another out_dir")
             model.load_state_dict(ckpt["model"])
             optimizer.load_state_dict(ckpt["optimizer"])
             torch.set_rng_state(ckpt["torch_rng"])
             start = ckpt["step"]
-        writer = SummaryWriter(str(out_dir / "tensorboard"), purge_step=start)
+        # A crashed run's events after the checkpoint are dropped; the checkpoint's own step was logged before it.
+        writer = SummaryWriter(str(out_dir / "tensorboard"), purge_step=start + 1)
         losses, t0 = {}, time.perf_counter()
         for step in tqdm(range(start, cfg.steps), initial=start, total=cfg.steps, desc="train affordance",
                          disable=not progress):
@@ -157,7 +161,8 @@ def train_affordance(dataset_dir: str | Path, out_dir: str | Path, model_cfg: UN
                                           for x in (images, target, weight))
             images, target, weight = images.to(device), target.to(device), weight.to(device)
             for group in optimizer.param_groups:
-                group["lr"] = cfg.lr * (0.5 * (1.0 + np.cos(np.pi * step / cfg.steps)) if cfg.cosine else 1.0)
+                # a Python float: a numpy one would make the checkpoint unloadable with weights_only
+                group["lr"] = float(cfg.lr * (0.5 * (1.0 + np.cos(np.pi * step / cfg.steps)) if cfg.cosine else 1.0))
             logits = model(images)
             loss = (F.binary_cross_entropy_with_logits(logits, target, reduction="none") * weight).sum() / weight.sum()
             optimizer.zero_grad(set_to_none=True)
@@ -169,7 +174,7 @@ def train_affordance(dataset_dir: str | Path, out_dir: str | Path, model_cfg: UN
                 writer.add_scalar("loss/bce", losses[done], done)
                 writer.add_scalar("lr", optimizer.param_groups[0]["lr"], done)
             if done % cfg.checkpoint_every == 0 or done == cfg.steps:
-                last = save_atomic({"model": model.state_dict(), "optimizer": optimizer.state_dict(),
+                last = save_atomic({"kind": KIND, "model": model.state_dict(), "optimizer": optimizer.state_dict(),
                                     "torch_rng": torch.get_rng_state(), "step": done,
                                     "model_config": model_cfg.as_dict(), "identity": identity},
                                    checkpoint_path(out_dir, done))
@@ -180,12 +185,9 @@ def train_affordance(dataset_dir: str | Path, out_dir: str | Path, model_cfg: UN
 
 def load_affordance(path: str | Path, expected: UNetConfig | None = None, device: str = "cpu") -> ActionabilityUNet:
     """The U-Net of a checkpoint in eval mode; with ``expected`` the checkpoint must match that config."""
-    path = Path(path)
-    if not path.is_file():
-        raise CheckpointError(f"checkpoint={path}: no such file")
-    ckpt = torch.load(path, map_location=device, weights_only=False)
-    saved = ckpt.get("model_config") if isinstance(ckpt, dict) else None
-    if saved is None or set(saved) != set(UNetConfig.__dataclass_fields__):
+    ckpt = read_checkpoint(path, KIND, device)
+    saved = ckpt["model_config"]
+    if set(saved) != set(UNetConfig.__dataclass_fields__):
         raise CheckpointError(f"{path}: not an affordance checkpoint (model_config {saved})")
     if expected is not None and saved != expected.as_dict():
         diff = [f"model.{k}: checkpoint {saved[k]!r}, requested {v!r}" for k, v in expected.as_dict().items() if saved[k] != v]

@@ -26,6 +26,7 @@ from perception.assets.description import (
     Visual,
 )
 from perception.assets.kinematics import make_transform, rpy_matrix
+from perception.assets.mesh_check import mesh_problem
 
 URDF_NAME = "mobility.urdf"
 
@@ -63,6 +64,9 @@ def _geometry(elem: ET.Element | None, folder: Path, where: str) -> Geometry:
         path = (folder / filename.removeprefix("package://")).resolve()
         if not path.is_file():
             raise AssetError(f"{where} <mesh filename={filename!r}>: mesh file not found ({path})")
+        problem = mesh_problem(path)
+        if problem:
+            raise AssetError(f"{where} <mesh filename={filename!r}>: {problem} ({path})")
         scale = _numbers(shape.get("scale"), 3, f"{where} <mesh>", "scale", "1 1 1")
         return Geometry("mesh", mesh=path, scale=tuple(scale))
     if shape.tag == "box":
@@ -175,7 +179,8 @@ def load_partnet_mobility(folder: str | Path) -> ObjectDescription:
     """Load ``folder/mobility.urdf`` (+ ``semantics.txt``, ``meta.json`` when present).
 
     Raises ``AssetError`` naming the file, element and value for malformed input (non-numeric values,
-    missing meshes, unknown joint types, joints whose links do not exist, lower > upper, cycles).
+    missing, empty or unparseable meshes, unknown joint types, joints whose links do not exist, lower > upper,
+    cycles).
     """
     folder = Path(folder).resolve()
     urdf = folder / URDF_NAME

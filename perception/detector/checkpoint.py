@@ -1,46 +1,23 @@
-"""Atomic detector checkpoints that remember the model config they belong to."""
+"""Detector checkpoints that remember the model config they belong to (files: ``perception.checkpoint_io``)."""
 from __future__ import annotations
 
-import os
 import re
 from pathlib import Path
 
-import torch
-
+# checkpoint_path, latest_checkpoint and save_atomic are re-exported: stages and tests import them from here.
+from perception.checkpoint_io import (CheckpointError, checkpoint_path, latest_checkpoint,  # noqa: F401
+                                      read_checkpoint, save_atomic)
 from perception.detector.config import DetectorConfig
 from perception.detector.model import PartDetector
 
+KIND = "detector"
+"""``kind`` of a detector checkpoint (``perception.checkpoint_io``)."""
 
 ADDED_FIELDS = {"head_norm": False, "semantic_head": False, "boundary_head": False, "nms_iou": 0.3,
                 "rpn_pre_nms_train": 1000, "roi_sampling_ratio": 2, "flip_tta": True}
 """Model config fields added after the first checkpoints were written, with the values those checkpoints
 were trained with (a checkpoint that lacks a field gets this value, not today's default). ``nms_iou`` and
 ``flip_tta`` are inference only (training never reads them): such checkpoints run with today's values."""
-
-
-class CheckpointError(ValueError):
-    """A checkpoint that does not fit the requested model (the message names the differing fields)."""
-
-
-def save_atomic(obj: dict, path: Path) -> Path:
-    """``torch.save`` to a temporary name, then rename (a kill leaves the old file or the new one)."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    torch.save(obj, tmp)
-    os.replace(tmp, path)
-    return path
-
-
-def checkpoint_path(out_dir: Path, step: int) -> Path:
-    return Path(out_dir) / "checkpoints" / f"step_{step:07d}.pt"
-
-
-def latest_checkpoint(out_dir: Path) -> Path | None:
-    """The checkpoint with the highest step under ``out_dir/checkpoints``, or None."""
-    folder = Path(out_dir) / "checkpoints"
-    found = sorted(folder.glob("step_*.pt")) if folder.is_dir() else []
-    return found[-1] if found else None
 
 
 def step_of(path: Path) -> int:
@@ -59,22 +36,19 @@ def check_model_config(saved: dict, expected: DetectorConfig, path: Path) -> Non
         raise CheckpointError(f"{path} was written for another model config: " + "; ".join(diff))
 
 
-def load_checkpoint(path: str | Path, expected: DetectorConfig | None = None, device: str = "cpu") -> dict:
-    """The checkpoint dict (``model``, ``optimizer``, ``step``, ``model_config`` ...); with ``expected``, it
-    must have been written for exactly that model config."""
-    path = Path(path)
-    if not path.is_file():
-        raise CheckpointError(f"checkpoint={path}: no such file")
-    try:
-        ckpt = torch.load(path, map_location=device, weights_only=False)
-    except Exception as e:  # noqa: BLE001 - torch raises many types for a bad file
-        raise CheckpointError(f"{path}: not a readable torch checkpoint ({type(e).__name__}: {e})") from e
-    if not isinstance(ckpt, dict) or "model_config" not in ckpt or "model" not in ckpt:
-        raise CheckpointError(f"{path}: not a detector checkpoint (no model_config / model entries)")
+def checked_checkpoint(ckpt: dict, expected: DetectorConfig | None, path: Path) -> dict:
+    """``ckpt`` (read from ``path``) with ``ADDED_FIELDS`` filled in; with ``expected``, it must have been
+    written for exactly that model config."""
     ckpt["model_config"] = ADDED_FIELDS | ckpt["model_config"]
     if expected is not None:
         check_model_config(ckpt["model_config"], expected, path)
     return ckpt
+
+
+def load_checkpoint(path: str | Path, expected: DetectorConfig | None = None, device: str = "cpu") -> dict:
+    """The checkpoint dict (``model``, ``optimizer``, ``step``, ``model_config`` ...); with ``expected``, it
+    must have been written for exactly that model config."""
+    return checked_checkpoint(read_checkpoint(path, KIND, device), expected, Path(path))
 
 
 def load_detector(path: str | Path, expected: DetectorConfig | None = None, device: str = "cpu") -> PartDetector:

@@ -20,8 +20,8 @@ from torch.utils.tensorboard import SummaryWriter
 from torchvision.utils import draw_segmentation_masks
 from tqdm import tqdm
 
-from perception.detector.checkpoint import (CheckpointError, checkpoint_path, latest_checkpoint, load_checkpoint,
-                                            model_state, save_atomic)
+from perception.checkpoint_io import CheckpointError, checkpoint_path, resume_checkpoint, save_atomic
+from perception.detector.checkpoint import KIND, checked_checkpoint, model_state
 from perception.detector.config import DetectorConfig, TrainConfig
 from perception.detector.dataset import ShardDataset, collate, mirror
 from perception.detector.model import PartDetector
@@ -107,9 +107,9 @@ def train_detector(dataset_dir: str | Path, out_dir: str | Path, model_cfg: Dete
         optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay, fused=True)
         scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, lambda s: lr_factor(s, cfg))
         start = 0
-        resume = latest_checkpoint(out_dir)
+        resume, ckpt = resume_checkpoint(out_dir, KIND, device)
         if resume is not None:
-            ckpt = load_checkpoint(resume, model_cfg, device)
+            ckpt = checked_checkpoint(ckpt, model_cfg, resume)
             if ckpt["identity"] != identity:
                 raise CheckpointError(f"{resume}: written for another training config or dataset "
                                       f"({ckpt['identity']} vs {identity}); use another out_dir")
@@ -118,7 +118,8 @@ def train_detector(dataset_dir: str | Path, out_dir: str | Path, model_cfg: Dete
             scheduler.load_state_dict(ckpt["scheduler"])
             torch.set_rng_state(ckpt["torch_rng"])
             start = ckpt["step"]
-        writer = SummaryWriter(str(out_dir / "tensorboard"), purge_step=start)
+        # A crashed run's events after the checkpoint are dropped; the checkpoint's own step was logged before it.
+        writer = SummaryWriter(str(out_dir / "tensorboard"), purge_step=start + 1)
         losses, t0, last = {}, time.perf_counter(), resume
         bar = tqdm(range(start, cfg.steps), initial=start, total=cfg.steps, desc="train detector", disable=not progress)
         for step in bar:
@@ -144,7 +145,7 @@ def train_detector(dataset_dir: str | Path, out_dir: str | Path, model_cfg: Dete
             if cfg.image_every and (done % cfg.image_every == 0 or done == cfg.steps):
                 writer.add_image("predictions", _sample_image(model, data.image(0), device), done)
             if done % cfg.checkpoint_every == 0 or done == cfg.steps:
-                last = save_atomic({"model": model.state_dict(), "optimizer": optimizer.state_dict(),
+                last = save_atomic({"kind": KIND, "model": model.state_dict(), "optimizer": optimizer.state_dict(),
                                     "scheduler": scheduler.state_dict(), "torch_rng": torch.get_rng_state(),
                                     "step": done, "model_config": model_cfg.as_dict(), "identity": identity,
                                     "camera": data.manifest["config"].get("camera")},

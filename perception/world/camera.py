@@ -122,10 +122,13 @@ class HeadCamera:
 
     def __init__(self, scene: sapien.Scene, config: CameraConfig, name: str = "head"):
         self.scene, self.config = scene, config
-        # The shader is process-global and read at camera creation; ManiSkill switches it to "minimal",
-        # which has no "Position" texture, so ask for the default one and put the setting back.
+        # The shader and the picture formats are process-global and read at camera creation; ManiSkill switches
+        # them to "minimal" (no "Position" texture, 8-bit colour), so ask for the default ones and put the
+        # shader back (SAPIEN has no getter for the formats; ManiSkill sets its own for each camera it makes).
         previous = sapien.render.get_camera_shader_dir()
         sapien.render.set_camera_shader_dir("default")
+        for texture in ("Color", "ColorRaw", "PositionSegmentation"):
+            sapien.render.set_picture_format(texture, "r32g32b32a32sfloat")
         try:
             self.camera = scene.add_camera(name, config.width, config.height, np.deg2rad(config.fovy_deg),
                                            config.near, config.far)

@@ -68,7 +68,8 @@ class ArticulatedCabinetEnv(BaseEnv):
 
     def _load_agent(self, options: dict):
         x = -self._table_half[0] - ROBOT_STANDOFF.get(self.robot_uids, 0.5)
-        super()._load_agent(options, sapien.Pose(p=[x, 0.0, 0.0]))
+        self._robot_pose = sapien.Pose(p=[x, 0.0, 0.0])
+        super()._load_agent(options, self._robot_pose)
 
     def _load_scene(self, options: dict):
         build_ground(self.scene)
@@ -84,14 +85,23 @@ class ArticulatedCabinetEnv(BaseEnv):
         self._rest_p = torch.tensor(self._base[:3, 3], dtype=torch.float32)
 
     def _initialize_episode(self, env_idx: torch.Tensor, options: dict):
-        self.cabinet.set_pose(Pose.create(sapien.Pose(self._base)))
-        self.cabinet.set_qpos(self.cabinet.qlimits[..., 0])
-        self.cabinet.set_qvel(torch.zeros_like(self.cabinet.qvel))
-        if self.robot_uids in ("panda", "fetch"):
-            keyframe = self.agent.keyframes["rest"]
-            self.agent.robot.set_qpos(torch.as_tensor(keyframe.qpos, dtype=torch.float32))
-            p = self.agent.robot.pose.p.clone()
-            self.agent.robot.set_pose(Pose.create_from_pq(p))
+        """Reset every simulated quantity that a step reads, to constants: the cabinet's root pose and
+        velocities, its joint positions, velocities and forces, and the robot's root pose, joints and forces
+        and drive targets (ManiSkill's ``reset`` then resets the controller's). A root pose read back from the
+        simulation drifts by ~1e-8 m per episode, so poses are set from the values they were loaded with."""
+        cabinet = self.cabinet
+        cabinet.set_pose(Pose.create(sapien.Pose(self._base)))
+        cabinet.set_root_linear_velocity(torch.zeros(3, device=self.device))
+        cabinet.set_root_angular_velocity(torch.zeros(3, device=self.device))
+        cabinet.set_qpos(cabinet.qlimits[..., 0])
+        cabinet.set_qvel(torch.zeros_like(cabinet.qvel))
+        cabinet.set_qf(torch.zeros_like(cabinet.qvel))
+        robot = self.agent.robot
+        robot.set_pose(Pose.create(self._robot_pose))
+        self.agent.reset(torch.as_tensor(self.agent.keyframes["rest"].qpos, dtype=torch.float32, device=self.device))
+        # The drives keep the last episode's targets until an action sets them: ``step(None)`` holds the rest pose.
+        robot.set_joint_drive_targets(robot.qpos, robot.active_joints)
+        robot.set_joint_drive_velocity_targets(torch.zeros_like(robot.qvel), robot.active_joints)
 
     def evaluate(self) -> dict:
         displacement = torch.linalg.norm(self.cabinet.pose.p - self._rest_p.to(self.cabinet.pose.p.device), dim=-1)

@@ -119,7 +119,7 @@ def test_camera_other_than_the_training_camera_is_refused(checkpoint, tmp_path):
     from perception.detector.checkpoint import save_atomic
     from pipeline import belief as stage
 
-    ckpt = torch.load(checkpoint, weights_only=False) | {"camera": {"fovy_deg": 60.0, "width": 64, "height": 64}}
+    ckpt = torch.load(checkpoint, weights_only=True) | {"camera": {"fovy_deg": 60.0, "width": 64, "height": 64}}
     other = save_atomic(ckpt, tmp_path / "fov60" / "checkpoints" / "step_0000000.pt")
     with pytest.raises(BeliefError, match="camera.fovy_deg=40.0 but the detector .* trained on 60.0 degree views"):
         stage.run(compose("belief", f"detector.checkpoint={other}", f"out_dir={tmp_path}", *SMALL))
@@ -167,7 +167,7 @@ def test_plan_stage_builder_keeps_the_camera_where_it_was(checkpoint, tmp_path):
     # execution camera's pose), and leaves the execution camera as it was.
     from perception.detector.checkpoint import save_atomic
 
-    zoomed = save_atomic(torch.load(checkpoint, weights_only=False) | {"camera": {"fovy_deg": 40.0, "width": 64, "height": 64}},
+    zoomed = save_atomic(torch.load(checkpoint, weights_only=True) | {"camera": {"fovy_deg": 40.0, "width": 64, "height": 64}},
                          tmp_path / "fov40" / "checkpoints" / "step_0000000.pt")
     build = DetectorBelief(zoomed, config)
     belief = build(world, camera, np.random.default_rng(1))

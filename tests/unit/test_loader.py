@@ -92,3 +92,20 @@ def test_fk_moves_drawer_along_its_axis_and_keeps_door_axis(tmp_path, generated)
     with pytest.raises(ValueError, match="expected"):
         link_poses(desc, [0.0] * (len(q) + 1))
 
+
+@pytest.mark.parametrize("content,pattern", [
+    (b"", "the file is empty"),
+    (b"this is not a mesh\n", r"not a mesh: 0 vertex line\(s\)"),
+    (bytes(range(256)) * 4, r"not a mesh: 0 vertex line\(s\)"),
+    (b"v 0 0 0\nv 1 0 0\nv 0 1 0\n", "no face line"),
+    (b"v 0 0 0\nv 1 0 zero\nv 0 1 0\nf 1 2 3\n", r"a vertex is not numbers \(line 2: 'v 1 0 zero'\)"),
+], ids=["empty", "text", "binary", "no_faces", "bad_vertex"])
+def test_broken_mesh_fails_up_front_naming_the_file(tmp_path, generated, content, pattern):
+    """Regression: SAPIEN took a garbage OBJ with one ``cookConvexMesh`` log line (the part had no
+    collision) and an empty one failed only at the first picture."""
+    folder = shutil.copytree(generated(tmp_path / "gen", "drawers"), tmp_path / "broken")
+    mesh = sorted((folder / "textured_objs").glob("*.obj"))[0]
+    mesh.write_bytes(content)
+    with pytest.raises(AssetError, match=pattern) as info:
+        load_partnet_mobility(folder)
+    assert f"<mesh filename='textured_objs/{mesh.name}'>" in str(info.value) and str(mesh) in str(info.value)
