@@ -10,7 +10,7 @@ defaults:
   - hydra: default
   - _self_
   # experiment=<name>: a file in conf/experiment/ that sets a whole study's overrides.
-  - optional experiment: null
+  - experiment: null
   - override hydra/launcher: local
 
 # episodes, seed, progress, resume: defaults and docs in EvaluateConfig.

@@ -10,7 +10,7 @@ defaults:
   - task: open_drawer
   - hydra: default
   - _self_
-  - optional experiment: null
+  - experiment: null
   - override hydra/launcher: local
 
 solver:

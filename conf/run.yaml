@@ -1,14 +1,14 @@
 # The main job (pipeline/run.py): assets -> render -> train detector -> collect interactions -> train affordance
 # -> belief -> plan, each stage the stage's own command with the overrides below (plus the links between them).
 # The embedded default is CPU-sized (minutes on 2 cores): small data, short trainings, a few planned episodes;
-# such tiny models are weak, and the README's results come from the full runs. experiment=run_full scales it up.
+# such tiny models are weak, and the README's results come from the full runs (larger stages.* overrides).
 defaults:
   - run_schema
   - paths: default
   - hydra: default
   - task: open_drawer
   - _self_
-  - optional experiment: null
+  - experiment: null
 
 planner: strug
 device: cpu

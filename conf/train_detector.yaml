@@ -10,4 +10,4 @@ defaults:
 dataset: ${paths.data_dir}/render/det_train
 out_dir: ${paths.data_dir}/detector/${model.name}_${basename:${dataset}}_seed${train.seed}
 device: cpu  # or cuda
-num_threads: 0  # torch CPU threads, 0: torch's default (all cores unless OMP_NUM_THREADS is set). On the 2 quiet cores here 2 threads ran a step 1.27x faster than 1; with another process busy on a core they ran 2.1x slower than 1 (and once 10x): set num_threads=1 when sharing the machine
+num_threads: 0  # torch CPU threads, 0: torch's default (all cores unless OMP_NUM_THREADS is set); set num_threads=1 when another process shares the cores (docs/results.md, "Perception models")

@@ -20,14 +20,15 @@ import json
 import time
 from pathlib import Path
 
-import hydra
 import numpy as np
 from hydra.core.config_store import ConfigStore
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
 from pipeline.files import write_config
-from pipeline.objects import belief_meta, detector_source, object_rng, observed_world
+from pipeline.objects import belief_meta, check_observed_objects, detector_source, object_rng, observed_world
 from pipeline.schemas import BeliefStageSchema
+from pipeline.validate import ConfigError
+from pipeline.hydra_setup import stage_main
 
 ConfigStore.instance().store(name="belief_schema", node=BeliefStageSchema)
 
@@ -70,21 +71,17 @@ def build_one(cfg, source, k: int, out_dir: Path) -> dict:
 
 def run(cfg) -> dict:
     """Build, save and draw the beliefs of the configured objects; returns a summary (paths, sizes, seconds)."""
+    checkpoint, config = check_observed_objects(cfg)
     if cfg.object.source != "generated" and int(cfg.num_objects) != 1:
-        raise ValueError(f"num_objects={cfg.num_objects}: object.source={cfg.object.source} is one object")
+        raise ConfigError(f"num_objects={cfg.num_objects}: object.source={cfg.object.source} is one object")
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "belief_config.yaml")
-    source = detector_source(cfg)
+    source = detector_source(cfg, checkpoint, config)
     objects = [build_one(cfg, source, k, out_dir) for k in range(int(cfg.num_objects))]
     return {"out_dir": str(out_dir), "beliefs": [o["belief"] for o in objects], "objects": objects}
 
 
-CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
-
-
-@hydra.main(config_path=CONF_DIR, config_name="belief", version_base="1.3")
-def main(cfg) -> None:
-    run(cfg)
+main = stage_main("belief", run)
 
 
 if __name__ == "__main__":

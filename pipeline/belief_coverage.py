@@ -18,15 +18,16 @@ import dataclasses
 import time
 from pathlib import Path
 
-import hydra
 import numpy as np
 from hydra.core.config_store import ConfigStore
 from omegaconf import OmegaConf
 
 import pipeline  # noqa: F401
 from pipeline.files import write_config, write_json_atomic
-from pipeline.objects import detector_source, object_rng, observed_world
+from pipeline.objects import check_observed_objects, detector_source, object_rng, observed_world
 from pipeline.schemas import BeliefStageSchema, schema_of
+from pipeline.validate import partnet_folder
+from pipeline.hydra_setup import stage_main
 from perception.belief.config import BeliefError
 from perception.belief.coverage import CoverageConfig
 
@@ -114,12 +115,17 @@ def _fmt(x) -> str:
 
 def run(cfg) -> dict:
     """Observe every object, sample its particles at each fraction, score them; write ``coverage.json``."""
-    out_dir = Path(cfg.out_dir)
-    write_config(cfg, out_dir, "belief_coverage_config.yaml")
+    checkpoint, config = check_observed_objects(cfg)
     coverage = CoverageConfig(**OmegaConf.to_container(cfg.coverage, resolve=True))
     fraction = float(cfg.detector.belief.geometric_fraction)
     fractions = [fraction] + [float(f) for f in cfg.compare_fractions if float(f) != fraction]
-    source = detector_source(cfg)
+    for f in fractions:
+        dataclasses.replace(config.belief, geometric_fraction=f)  # each compared fraction must be in [0, 1]
+    for asset in cfg.real_assets:
+        partnet_folder(str(Path(cfg.paths.assets_dir) / str(asset)), f"real_assets ({asset} under paths.assets_dir)")
+    out_dir = Path(cfg.out_dir)
+    write_config(cfg, out_dir, "belief_coverage_config.yaml")
+    source = detector_source(cfg, checkpoint, config)
     start = time.perf_counter()
     records = []
     for i in range(int(cfg.num_objects)):
@@ -155,12 +161,7 @@ def run(cfg) -> dict:
     return result
 
 
-CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
-
-
-@hydra.main(config_path=CONF_DIR, config_name="belief_coverage", version_base="1.3")
-def main(cfg) -> None:
-    run(cfg)
+main = stage_main("belief_coverage", run)
 
 
 if __name__ == "__main__":

@@ -13,13 +13,10 @@ from typing import Any, Callable
 from omegaconf import DictConfig, OmegaConf
 
 from pipeline.config_schema import UPDATERS
+from pipeline.validate import ConfigError
 from planning.core.pomdp import POMDP
 from planning.domains import DOMAINS, make_domain
 from planning.solvers.registry import SOLVERS, make_solver, solver_config
-
-
-class ConfigError(ValueError):
-    """A stage config is invalid; the message names the field (``solver.num_sims``) and what was expected."""
 
 
 @dataclass(frozen=True)
@@ -61,7 +58,8 @@ def _strip_prefix(err: Exception, name: str) -> str:
     return text[len(name) + 2:] if text.startswith(f"{name}: ") else text
 
 
-def _check_budget(solver_name: str, values: dict[str, Any]) -> None:
+def check_budget(solver_name: str, values: dict[str, Any]) -> None:
+    """``ConfigError`` for a ``solver.num_sims`` below 1 or a ``solver.max_seconds`` <= 0, whichever solver."""
     # The random baseline ignores num_sims, but a negative budget is a mistake whichever solver reads it.
     num_sims, max_seconds = values.get("num_sims"), values.get("max_seconds")
     if num_sims is not None and (isinstance(num_sims, bool) or num_sims < 1):
@@ -83,7 +81,7 @@ def build_experiment(cfg: DictConfig) -> Experiment:
     solver_name, solver_values = _fields(cfg.solver, "solver")
     if solver_name not in SOLVERS:
         raise ConfigError(f"solver: unknown solver {solver_name!r}; valid solvers: {', '.join(sorted(SOLVERS))}")
-    _check_budget(solver_name, solver_values)
+    check_budget(solver_name, solver_values)
     try:
         solver_cfg = solver_config(solver_name, **solver_values)
         make_solver(solver_name, domain, **solver_values)  # solver/domain mismatches surface now, not mid-run

@@ -9,7 +9,6 @@ import time
 from pathlib import Path
 from typing import Any, Optional
 
-import hydra
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 from tqdm import tqdm
@@ -17,6 +16,8 @@ from tqdm import tqdm
 import pipeline  # noqa: F401
 from pipeline.files import write_config
 from pipeline.schemas import CameraSchema, ObjectSchema, SceneSchema, dataclass_with_tuples, schema_of
+from pipeline.validate import shards_to_run
+from pipeline.hydra_setup import stage_main
 from perception.affordance.collect import InteractionJob, collect_shard, interactions_of
 from perception.affordance.interactions import PullConfig
 from perception.assets.layout import GeneratorConfig
@@ -43,6 +44,8 @@ class CollectSchema:
     num_shards: int = _JOB.num_shards
     shard: Optional[int] = None
     out_dir: str = MISSING
+    progress: bool = True
+    """The progress bar (false for logs and tests)."""
 
 
 ConfigStore.instance().store(name="collect_interactions_schema", node=CollectSchema)
@@ -65,16 +68,14 @@ def run(cfg) -> dict:
     """Collect the shards that are not complete yet, then rewrite ``manifest.json``."""
     job = job_from_cfg(cfg)
     out_dir = Path(cfg.out_dir)
-    shards = list(range(job.num_shards)) if cfg.shard is None else [int(cfg.shard)]
-    if any(not 0 <= s < job.num_shards for s in shards):
-        raise ValueError(f"shard={cfg.shard} is outside 0..{job.num_shards - 1} (num_shards={job.num_shards})")
+    shards = shards_to_run(cfg.shard, job.num_shards)
     update_manifest(out_dir, job.as_dict(), job.num_shards)
     write_config(cfg, out_dir, "collect_config.yaml")
     todo = [s for s in shards if not is_complete(out_dir, s)]
     bound = sum(len(job.shard_objects(s)) for s in todo) * interactions_of(job) // max(job.num_objects, 1)
     start, count = time.perf_counter(), [0]
 
-    with tqdm(total=bound, desc=f"collect {out_dir.name}", unit="pull") as bar:
+    with tqdm(total=bound, desc=f"collect {out_dir.name}", unit="pull", disable=not cfg.progress) as bar:
         def tick() -> None:
             count[0] += 1
             bar.update()
@@ -89,12 +90,7 @@ def run(cfg) -> dict:
     return {"interactions": count[0], "seconds": seconds, "rate": rate, "manifest": manifest, "collected": todo}
 
 
-CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
-
-
-@hydra.main(config_path=CONF_DIR, config_name="collect_interactions", version_base="1.3")
-def main(cfg) -> None:
-    run(cfg)
+main = stage_main("collect_interactions", run)
 
 
 if __name__ == "__main__":

@@ -7,7 +7,6 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-import hydra
 import numpy as np
 import torch
 from hydra.core.config_store import ConfigStore
@@ -15,6 +14,8 @@ from omegaconf import MISSING
 
 import pipeline  # noqa: F401  (registers ${dirname:})
 from pipeline.files import write_config, write_json_atomic
+from pipeline.validate import check_at_least
+from pipeline.hydra_setup import stage_main
 
 
 @dataclasses.dataclass
@@ -38,12 +39,16 @@ ConfigStore.instance().store(name="eval_affordance_schema", node=EvalAffordanceS
 
 def run(cfg) -> dict:
     from perception.affordance.evaluate import evaluate_affordance
-    from perception.affordance.train import load_affordance
+    from perception.affordance.train import COLLECT_COMMAND, load_affordance
+    from perception.detector.dataset import read_manifest
 
+    read_manifest(cfg.dataset, COLLECT_COMMAND)
+    for key, minimum in (("top_k", 1), ("heatmap_frames", 0), ("check_labels", 0), ("num_threads", 1)):
+        check_at_least(cfg[key], key, minimum)
     torch.set_num_threads(int(cfg.num_threads))
+    model = load_affordance(cfg.checkpoint, device=cfg.device)
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "eval_config.yaml")
-    model = load_affordance(cfg.checkpoint, device=cfg.device)
     rng = np.random.default_rng(np.random.SeedSequence(cfg.seed))
     results = evaluate_affordance(model, cfg.dataset, out_dir, rng, cfg.top_k, cfg.heatmap_frames, cfg.progress,
                                   cfg.check_labels)
@@ -59,12 +64,7 @@ def run(cfg) -> dict:
     return results
 
 
-CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
-
-
-@hydra.main(config_path=CONF_DIR, config_name="eval_affordance", version_base="1.3")
-def main(cfg) -> None:
-    run(cfg)
+main = stage_main("eval_affordance", run)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,6 @@ import dataclasses
 from pathlib import Path
 from typing import Any, Optional
 
-import hydra
 import torch
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
@@ -23,6 +22,8 @@ from omegaconf import MISSING, OmegaConf
 import pipeline  # noqa: F401
 from pipeline.files import write_config, write_json_atomic
 from pipeline.schemas import ModelSchema, RefineSchema, dataclass_with_tuples, model_config, refine_config
+from pipeline.validate import ConfigError, check_at_least, partnet_folder
+from pipeline.hydra_setup import stage_main
 
 
 @dataclasses.dataclass
@@ -73,10 +74,20 @@ def render_real(asset: Path, out_dir: Path, image_size: int, configs: int, views
 def run(cfg) -> dict:
     """Evaluate on ``dataset`` and on each real asset; write ``out_dir/metrics.json``."""
     from perception.detector.checkpoint import detector_from, load_checkpoint, training_camera
-    from perception.detector.dataset import ShardDataset
+    from perception.detector.dataset import ShardDataset, read_manifest
     from perception.detector.evaluate import collect, collect_splits, head_only, pooled
     from perception.detector.metrics import opd_metrics
 
+    splits = list(cfg.dataset) if OmegaConf.is_list(cfg.dataset) else [cfg.dataset]
+    if not splits:
+        raise ConfigError("dataset=[]: give a held-out render-stage directory (or a list of them)")
+    for path in splits:
+        read_manifest(path)
+    for asset in cfg.real_assets:
+        partnet_folder(str(Path(cfg.paths.assets_dir) / str(asset)), f"real_assets ({asset} under paths.assets_dir)")
+    for key in ("real_configs", "real_views", "num_threads"):
+        check_at_least(cfg[key], key, 1)
+    check_at_least(cfg.min_pixels, "min_pixels", 0)
     torch.set_num_threads(int(cfg.num_threads))
     expected = model_config(cfg.model) if cfg.model is not None else None
     ckpt = load_checkpoint(cfg.checkpoint, expected, cfg.device)
@@ -93,9 +104,6 @@ def run(cfg) -> dict:
     dataset_field = OmegaConf.to_container(cfg.dataset) if OmegaConf.is_list(cfg.dataset) else str(cfg.dataset)
     results = {"checkpoint": str(cfg.checkpoint), "step": step, "model": mc.as_dict(), "dataset": dataset_field,
                "refine": dataclasses.asdict(refine)}
-    splits = list(cfg.dataset) if OmegaConf.is_list(cfg.dataset) else [cfg.dataset]
-    if not splits:
-        raise ValueError("dataset=[]: give a held-out render-stage directory (or a list of them)")
     collected = collect_splits(model, (dataset(path) for path in splits), cfg.device, cfg.progress, refine)
     per_split = {str(path): opd_metrics(*c) for path, c in zip(splits, collected)}
     gts, preds = pooled(collected)
@@ -127,12 +135,7 @@ def run(cfg) -> dict:
     return results
 
 
-CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
-
-
-@hydra.main(config_path=CONF_DIR, config_name="eval_detector", version_base="1.3")
-def main(cfg) -> None:
-    run(cfg)
+main = stage_main("eval_detector", run)
 
 
 if __name__ == "__main__":

@@ -13,7 +13,6 @@ config into the same dir (``hydra.run.dir=<dir>``) resumes from there. The run d
 """
 from __future__ import annotations
 
-import json
 import math
 import sys
 from pathlib import Path
@@ -26,7 +25,8 @@ from tqdm import tqdm
 
 from pipeline.builders import ConfigError, Experiment, build_experiment
 from pipeline.config_schema import register_configs
-from pipeline.files import config_fingerprint, prepare_run_dir, write_json_atomic
+from pipeline.files import config_fingerprint, json_line, prepare_run_dir, write_json_atomic
+from pipeline.validate import check_at_least
 from planning.core.belief import ParticleBelief
 from planning.core.simulate import run_episode
 
@@ -70,10 +70,8 @@ def run_one_episode(experiment: Experiment, seed: int, episode: int) -> dict[str
 
 def validate(cfg: DictConfig) -> Experiment:
     """Check every setting of ``cfg`` and build the experiment; ``ConfigError`` names the bad field."""
-    if isinstance(cfg.episodes, bool) or cfg.episodes < 1:
-        raise ConfigError(f"episodes must be an integer >= 1, got {cfg.episodes}")
-    if isinstance(cfg.seed, bool) or cfg.seed < 0:
-        raise ConfigError(f"seed must be a non-negative integer, got {cfg.seed}")
+    check_at_least(cfg.episodes, "episodes", 1)
+    check_at_least(cfg.seed, "seed", 0)
     return build_experiment(cfg)
 
 
@@ -126,7 +124,7 @@ def run(cfg: DictConfig, output_dir: str | Path | None = None) -> dict[str, Any]
                 record = run_one_episode(experiment, cfg.seed, episode)
                 finished[episode] = record
                 if log is not None:
-                    log.write(json.dumps({**record, "fingerprint": fingerprint}) + "\n")
+                    log.write(json_line({**record, "fingerprint": fingerprint}))
                     log.flush()
                 bar.update(1)
                 done = [finished[i]["discounted_return"] for i in range(episode + 1) if i in finished]

@@ -14,10 +14,11 @@ from omegaconf import OmegaConf
 
 # The one config hash: sha256 of the sorted JSON, cut to ``length`` hex digits. It lives in perception because
 # the dataset manifests use it too and perception may not import pipeline.
+from perception.config_checks import strict_dumps
 from perception.dataset.shards import config_hash
 
-__all__ = ["config_hash", "config_fingerprint", "write_text_atomic", "write_json_atomic", "write_config",
-           "load_records", "prepare_run_dir", "resolve_checkpoint"]
+__all__ = ["config_hash", "config_fingerprint", "write_text_atomic", "write_json_atomic", "json_line",
+           "write_config", "load_records", "prepare_run_dir", "resolve_checkpoint"]
 
 NOT_FINGERPRINTED = ("progress", "resume", "paths", "episodes")
 """Settings that do not change episode i's numbers: display, resuming, paths, and the episode count (episode i
@@ -45,9 +46,14 @@ def write_text_atomic(path: Path, text: str) -> Path:
     return path
 
 
-def write_json_atomic(path: Path, value: Any, indent: int = 2) -> Path:
-    """Write ``value`` as JSON with a trailing newline; returns ``path``."""
-    return write_text_atomic(path, json.dumps(value, indent=indent) + "\n")
+def write_json_atomic(path: Path, value: Any, indent: int | None = 2) -> Path:
+    """Write ``value`` as strict JSON (NaN and infinities refused) with a trailing newline; returns ``path``."""
+    return write_text_atomic(path, strict_dumps(value, indent=indent) + "\n")
+
+
+def json_line(record: dict[str, Any]) -> str:
+    """One line of an episode log (``episodes.jsonl``): ``record`` as strict JSON plus a newline."""
+    return strict_dumps(record) + "\n"
 
 
 def write_config(cfg, out_dir: Path, name: str) -> Path:
@@ -81,7 +87,7 @@ def prepare_run_dir(out: Path, cfg, fingerprint: str, resume: bool, config_file:
     out.mkdir(parents=True, exist_ok=True)
     write_config(cfg, out, config_file)
     finished = load_records(out / episodes_file, fingerprint) if resume else {}
-    write_text_atomic(out / episodes_file, "".join(json.dumps({**finished[i], "fingerprint": fingerprint}) + "\n"
+    write_text_atomic(out / episodes_file, "".join(json_line({**finished[i], "fingerprint": fingerprint})
                                                    for i in sorted(finished)))
     return finished
 

@@ -1,11 +1,22 @@
-"""OmegaConf resolvers shared by every stage config (paths never depend on the working directory)."""
+"""What every stage's command line shares: the OmegaConf resolvers (paths never depend on the working
+directory) and the ``@hydra.main`` entry point."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any, Callable
 
+import hydra
 from omegaconf import OmegaConf
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
+CONF_DIR = str(REPO_ROOT / "conf")
+"""Absolute, so a stage's entry point works whether it runs as ``python -m pipeline.<stage>`` or is imported."""
+
+
+def stage_main(config_name: str, run: Callable[[Any], Any]) -> Callable[[], Any]:
+    """The command-line entry of a stage: ``run(cfg)`` on ``conf/<config_name>.yaml`` plus the overrides.
+    ``run`` itself is Hydra's task function, so the job (and its log file) is named after the stage."""
+    return hydra.main(config_path=CONF_DIR, config_name=config_name, version_base="1.3")(run)
 
 
 def register_resolvers() -> None:

@@ -12,6 +12,8 @@ from omegaconf import OmegaConf
 
 from pipeline.files import config_hash, resolve_checkpoint
 from pipeline.schemas import dataclass_with_tuples, detector_belief_config
+from pipeline.validate import ConfigError, check_at_least, partnet_folder
+from perception.belief.detector_source import DetectorBeliefConfig
 from perception.world.camera import CameraConfig
 
 
@@ -19,17 +21,31 @@ def camera_config(cfg) -> CameraConfig:
     return dataclass_with_tuples(CameraConfig, OmegaConf.to_container(cfg.camera, resolve=True))
 
 
-def detector_source(cfg):
-    """The ``DetectorBelief`` of ``detector.*``, its camera checked against ``camera.*`` (``BeliefError``)."""
+def check_observed_objects(cfg) -> tuple[Path, DetectorBeliefConfig]:
+    """Check the settings of the observed objects before any work (``num_objects``, ``num_threads``, the
+    object, ``detector.*`` and its checkpoint); returns (the checkpoint file, the detector belief config)."""
+    check_at_least(cfg.num_objects, "num_objects", 1)
+    check_at_least(cfg.num_threads, "num_threads", 1)
+    if cfg.object.source == "partnet_mobility":
+        partnet_folder(cfg.object.path)
+    elif cfg.object.source != "generated":
+        raise ConfigError(f"object.source={cfg.object.source!r}: expected 'generated' or 'partnet_mobility'")
+    config = detector_belief_config(cfg.detector)
+    camera_config(cfg)
+    if not cfg.detector.checkpoint:
+        raise ConfigError("detector.checkpoint=None: give a detector step_XXXXXXX.pt or a training run dir")
+    return resolve_checkpoint(cfg.detector.checkpoint, "detector", "detector.checkpoint"), config
+
+
+def detector_source(cfg, checkpoint: Path, config: DetectorBeliefConfig):
+    """The ``DetectorBelief`` of ``check_observed_objects``'s checkpoint and config, its camera checked
+    against ``camera.*`` (``BeliefError``)."""
     import torch
 
     from perception.belief.detector_source import DetectorBelief
 
     torch.set_num_threads(int(cfg.num_threads))
-    if not cfg.detector.checkpoint:
-        raise ValueError("detector.checkpoint is not set: give a detector step_XXXXXXX.pt or a training run dir")
-    checkpoint = resolve_checkpoint(cfg.detector.checkpoint, "detector", "detector.checkpoint")
-    source = DetectorBelief(checkpoint, detector_belief_config(cfg.detector), cfg.device)
+    source = DetectorBelief(checkpoint, config, cfg.device)
     source.check_camera(camera_config(cfg))
     return source
 
@@ -43,10 +59,8 @@ def object_folder(cfg, object_seed: int) -> Path:
     if obj["source"] == "generated":
         return generate_object(dataclass_with_tuples(GeneratorConfig, obj["generator"]), object_seed, cfg.objects_dir)
     if obj["source"] != "partnet_mobility":
-        raise ValueError(f"object.source={obj['source']!r}: expected 'generated' or 'partnet_mobility'")
-    if not obj["path"] or not (Path(obj["path"]) / "mobility.urdf").is_file():
-        raise FileNotFoundError(f"object.path={obj['path']}: not a PartNet-Mobility folder (no mobility.urdf)")
-    return Path(obj["path"]).resolve()
+        raise ConfigError(f"object.source={obj['source']!r}: expected 'generated' or 'partnet_mobility'")
+    return partnet_folder(obj["path"])
 
 
 def observed_world(cfg, object_seed: int):

@@ -16,24 +16,25 @@ evaluate stage's keys, so ``pipeline.table`` reads it) and ``config.yaml``.
 """
 # No ``from __future__ import annotations``: the schemas are pickled into joblib workers.
 import dataclasses
-import json
 import logging
 import math
 import sys
 from pathlib import Path
 from typing import Any, Optional
 
-import hydra
 import numpy as np
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 from tqdm import tqdm
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
+from pipeline.builders import check_budget
 from pipeline.config_schema import register_configs
-from pipeline.files import config_fingerprint, prepare_run_dir, resolve_checkpoint, write_json_atomic
+from pipeline.files import config_fingerprint, json_line, prepare_run_dir, resolve_checkpoint, write_json_atomic
+from pipeline.hydra_setup import stage_main
 from pipeline.schemas import (CameraSchema, DetectorBeliefSchema, dataclass_with_tuples, detector_belief_config,
                               schema_of)
+from pipeline.validate import ConfigError, check_at_least
 from perception.belief.oracle import OracleConfig
 from perception.observation.likelihood import ObservationModelConfig
 from perception.world.camera import CameraConfig
@@ -103,17 +104,49 @@ def _belief_source(c: dict):
     if c["belief"] == "detector":  # the detector path needs torch and a checkpoint
         from perception.belief.detector_source import DetectorBelief
 
-        if not c["detector"]["checkpoint"]:
-            raise ValueError("belief=detector needs detector.checkpoint=<step_XXXXXXX.pt or a training run dir>")
         checkpoint = resolve_checkpoint(c["detector"]["checkpoint"], "detector", "detector.checkpoint")
         return DetectorBelief(checkpoint, detector_belief_config(c["detector"], c["num_particles"]), c["device"])
     from perception.belief.belief_file import belief_files
 
     files = belief_files(c["belief"])
-    if Path(c["belief"]).is_dir() and len(files) < c["episodes"]:
-        raise ValueError(f"belief={c['belief']} holds {len(files)} belief files but episodes={c['episodes']} "
-                         "needs one each (the belief stage's num_objects), or pass one file for every episode")
     return files if Path(c["belief"]).is_dir() else files * c["episodes"]
+
+
+def _check_belief(c: dict) -> None:
+    """``belief``: oracle, detector (with ``detector.*`` and an existing checkpoint) or belief files enough
+    for every episode; ``ConfigError`` / ``FileNotFoundError`` name the field."""
+    if c["belief"] == "detector":
+        detector_belief_config(c["detector"], c["num_particles"])
+        if not c["detector"]["checkpoint"]:
+            raise ConfigError("belief=detector needs detector.checkpoint=<step_XXXXXXX.pt or a training run dir>")
+        resolve_checkpoint(c["detector"]["checkpoint"], "detector", "detector.checkpoint")
+    elif c["belief"] != "oracle":
+        from perception.belief.belief_file import belief_files
+
+        files = belief_files(c["belief"])
+        if Path(c["belief"]).is_dir() and len(files) < c["episodes"]:
+            raise ConfigError(f"belief={c['belief']} holds {len(files)} belief files but episodes={c['episodes']} "
+                              "needs one each (the belief stage's num_objects), or pass one file for every episode")
+
+
+def validate(c: dict) -> None:
+    """Check every setting of the resolved config ``c`` before any work: counts, the solver with ``search.*``,
+    the task's domain, the belief source, the checkpoints; the error names the field."""
+    check_at_least(c["episodes"], "episodes", 1)
+    for key in ("seed", "object_seed", "draw_episodes"):
+        check_at_least(c[key], key, 0)
+    try:
+        name, settings = solver_settings(c)
+        solver_config(name, **settings)
+    except (ValueError, TypeError) as err:
+        raise ConfigError(f"solver={c['solver']['name']}: {err}") from err
+    check_budget(name, settings)
+    dataclass_with_tuples(ManipulationConfig, {**c["domain"], "task": c["task"]})
+    dataclass_with_tuples(ObservationModelConfig, c["observation"])
+    _setup_config(c)
+    _check_belief(c)
+    if c["affordance_checkpoint"]:
+        resolve_checkpoint(c["affordance_checkpoint"], "affordance", "affordance_checkpoint")
 
 
 def _episode_belief(source, episode: int):
@@ -194,6 +227,7 @@ def summarize(records: list[dict]) -> dict[str, Any]:
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Run (or finish) ``cfg.episodes`` judged episodes and write the results under ``cfg.out_dir``."""
     c = OmegaConf.to_container(cfg, resolve=True)
+    validate(c)
     fingerprint = config_fingerprint(c, exclude=("out_dir", "objects_dir", "draw_episodes"))
     out = Path(c["out_dir"])
     finished = prepare_run_dir(out, cfg, fingerprint, c["resume"])
@@ -205,7 +239,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             if e in finished:
                 continue
             finished[e] = run_one(c, e, source, scorer, out)
-            logf.write(json.dumps({**finished[e], "fingerprint": fingerprint}) + "\n")
+            logf.write(json_line({**finished[e], "fingerprint": fingerprint}))
             logf.flush()
             bar.update(1)
             bar.set_postfix(mean=f"{np.mean([finished[i]['discounted_return'] for i in finished]):.2f}")
@@ -219,9 +253,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     return results
 
 
-@hydra.main(config_path="../conf", config_name="plan", version_base="1.3")
-def main(cfg: DictConfig) -> dict[str, Any]:
-    return run(cfg)
+main = stage_main("plan", run)
 
 
 if __name__ == "__main__":

@@ -10,7 +10,6 @@ per decision, each measured the same way for every solver, see ``planning.analys
 """
 from __future__ import annotations
 
-import json
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,10 +22,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from hydra.core.config_store import ConfigStore  # noqa: E402
-from omegaconf import MISSING, DictConfig, OmegaConf  # noqa: E402
+from omegaconf import MISSING, DictConfig  # noqa: E402
 
 from pipeline.builders import ConfigError, build_experiment  # noqa: E402
 from pipeline.evaluate import episode_streams  # noqa: E402
+from pipeline.files import write_config, write_json_atomic  # noqa: E402
 from planning.analysis.uncertainty import particle_cloud, uncertainty_trace  # noqa: E402
 from planning.core.belief import ParticleBelief  # noqa: E402
 from planning.core.simulate import run_episode  # noqa: E402
@@ -140,8 +140,8 @@ def run(cfg: DictConfig, output_dir: str | Path) -> dict[str, Any]:
     runs = [run_solver(cfg, experiment, name) for name in cfg.solvers]
     draw_trajectories(experiment.domain_name, runs, out / "trajectories.png")
     draw_uncertainty(runs, out / "uncertainty.png")
-    (out / "trajectories.json").write_text(json.dumps(runs) + "\n")
-    (out / "config.yaml").write_text(OmegaConf.to_yaml(cfg, resolve=True))
+    write_json_atomic(out / "trajectories.json", runs, indent=None)
+    write_config(cfg, out, "config.yaml")
     return {"runs": runs, "output_dir": str(out)}
 
 

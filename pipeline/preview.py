@@ -9,11 +9,12 @@ import dataclasses
 import sys
 from typing import Any, Optional
 
-import hydra
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
+from pipeline.hydra_setup import stage_main
+from pipeline.validate import check_at_least
 from perception.dataset.preview import contact_sheet
 
 
@@ -31,15 +32,18 @@ ConfigStore.instance().store(name="preview_schema", node=PreviewSchema)
 
 def run(cfg) -> dict:
     """Write the contact sheet; ``out`` defaults to ``<dataset>/preview.png``."""
+    from perception.detector.dataset import read_manifest  # imports torch: only when run
+
+    read_manifest(cfg.dataset)
+    check_at_least(cfg.max_frames, "max_frames", 1)
+    check_at_least(cfg.columns, "columns", 1)
     out = cfg.out or f"{cfg.dataset}/preview.png"
     path = contact_sheet(cfg.dataset, out, cfg.max_frames, cfg.columns)
     print(f"contact sheet: {path}")
     return {"png": str(path)}
 
 
-@hydra.main(config_path="../conf", config_name="preview", version_base="1.3")
-def main(cfg) -> None:
-    run(cfg)
+main = stage_main("preview", run)
 
 
 if __name__ == "__main__":

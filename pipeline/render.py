@@ -12,7 +12,6 @@ import time
 from pathlib import Path
 from typing import Any, Optional
 
-import hydra
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 from tqdm import tqdm
@@ -20,6 +19,8 @@ from tqdm import tqdm
 import pipeline  # noqa: F401  (registers ${repo_root:})
 from pipeline.files import write_config
 from pipeline.schemas import CameraSchema, ObjectSchema, SceneSchema, dataclass_with_tuples
+from pipeline.validate import partnet_folder, shards_to_run
+from pipeline.hydra_setup import stage_main
 from perception.assets.layout import GeneratorConfig
 from perception.dataset.render_job import RenderJob, render_shard
 from perception.dataset.laps import Laps
@@ -67,14 +68,13 @@ def job_from_cfg(cfg) -> RenderJob:
     real = obj["source"] == "partnet_mobility"
     if obj["source"] not in ("generated", "partnet_mobility"):
         raise ValueError(f"object.source={obj['source']!r}: expected 'generated' or 'partnet_mobility'")
-    if real and not obj["path"]:
-        raise ValueError("object=partnet_mobility needs object.path=<a PartNet-Mobility folder>")
+    folder = partnet_folder(obj["path"]) if real else None
     scene = c["scene"] | {"density": obj["density"]}
     return RenderJob(
         num_objects=1 if real else c["num_objects"], configs=c["configs"], views=c["views"],
         open_probability=c["open_probability"], num_shards=1 if real else c["num_shards"], seed=c["seed"],
         object_seed=obj["seed"], generator=None if real else dataclass_with_tuples(GeneratorConfig, obj["generator"]),
-        folder=str(Path(obj["path"]).resolve()) if real else None,
+        folder=str(folder) if real else None,
         scene=dataclass_with_tuples(SceneConfig, scene), camera=dataclass_with_tuples(CameraConfig, c["camera"]),
     )
 
@@ -90,9 +90,7 @@ def run(cfg) -> dict:
     thread's seconds (overlapping the rendering)."""
     job = job_from_cfg(cfg)
     out_dir = Path(cfg.out_dir)
-    shards = list(range(job.num_shards)) if cfg.shard is None else [int(cfg.shard)]
-    if any(not 0 <= s < job.num_shards for s in shards):
-        raise ValueError(f"shard={cfg.shard} is outside 0..{job.num_shards - 1} (num_shards={job.num_shards})")
+    shards = shards_to_run(cfg.shard, job.num_shards)
     update_manifest(out_dir, job.as_dict(), job.num_shards)  # fails early on a config mismatch
     write_config(cfg, out_dir, "render_config.yaml")
     todo = [s for s in shards if not is_complete(out_dir, s)]
@@ -118,12 +116,7 @@ def run(cfg) -> dict:
             "fps": fps, "manifest": manifest, "phases_s": phases}
 
 
-CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")  # absolute: main() also runs as pipeline.render
-
-
-@hydra.main(config_path=CONF_DIR, config_name="render", version_base="1.3")
-def main(cfg) -> None:
-    run(cfg)
+main = stage_main("render", run)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,6 @@
 """The main job: assets -> render -> train detector -> collect interactions -> train affordance -> belief -> plan.
 
     python -m pipeline.run                         # the embedded small default (minutes on 2 CPU cores)
-    python -m pipeline.run experiment=run_full     # the same pipeline at GPU size (device=cuda)
     python -m pipeline.run task=open_door planner=pomcpow
 
 Every stage is the stage's own command (``pipeline.render``, ``pipeline.train_detector``, ...) composed with
@@ -21,13 +20,15 @@ import time
 from pathlib import Path
 from typing import Any
 
-import hydra
 from hydra import compose
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
 from pipeline.files import config_hash, write_json_atomic
+from pipeline.hydra_setup import stage_main
+from pipeline.validate import ConfigError
+from planning.solvers.registry import SOLVERS
 from robot.tasks import get_task
 
 log = logging.getLogger(__name__)
@@ -78,6 +79,8 @@ def run_stage(name: str, config_name: str, overrides: list[str], root: Path, fn)
 def run(cfg: DictConfig) -> dict:
     from pipeline import belief, collect_interactions, plan, render, train_affordance, train_detector
 
+    if cfg.planner not in SOLVERS:
+        raise ConfigError(f"planner={cfg.planner}: unknown solver; valid solvers: {', '.join(sorted(SOLVERS))}")
     root = Path(cfg.out_dir)
     s = {k: list(v) for k, v in OmegaConf.to_container(cfg.stages, resolve=True).items()}
     family = get_task(cfg.task).family
@@ -115,9 +118,7 @@ def run(cfg: DictConfig) -> dict:
     return summary
 
 
-@hydra.main(config_path="../conf", config_name="run", version_base="1.3")
-def main(cfg: DictConfig) -> dict:
-    return run(cfg)
+main = stage_main("run", run)
 
 
 if __name__ == "__main__":

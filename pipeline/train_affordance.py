@@ -6,7 +6,6 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
-import hydra
 import torch
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
@@ -14,8 +13,11 @@ from omegaconf import MISSING, OmegaConf
 import pipeline  # noqa: F401
 from perception.affordance.model import UNetConfig
 from perception.affordance.train import AffordanceTrainConfig
+from perception.detector.dataset import read_manifest
 from pipeline.files import write_config
 from pipeline.schemas import schema_of
+from pipeline.validate import check_at_least
+from pipeline.hydra_setup import stage_main
 
 UNetSchema = schema_of(UNetConfig, "UNetSchema", __name__)
 AffordanceTrainSchema = schema_of(AffordanceTrainConfig, "AffordanceTrainSchema", __name__)
@@ -41,23 +43,20 @@ def unet_config(cfg) -> UNetConfig:
 
 
 def run(cfg) -> dict:
-    from perception.affordance.train import train_affordance
+    from perception.affordance.train import COLLECT_COMMAND, train_affordance
 
-    torch.set_num_threads(int(cfg.num_threads))
+    train_cfg = AffordanceTrainConfig(**OmegaConf.to_container(cfg.train, resolve=True))
+    model_cfg = unet_config(cfg)
+    read_manifest(cfg.dataset, COLLECT_COMMAND)  # a missing or empty dataset fails before anything is written
+    torch.set_num_threads(check_at_least(cfg.num_threads, "num_threads", 1))
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "train_config.yaml")
-    train_cfg = AffordanceTrainConfig(**OmegaConf.to_container(cfg.train, resolve=True))
-    summary = train_affordance(cfg.dataset, out_dir, unet_config(cfg), train_cfg, cfg.device, cfg.progress)
+    summary = train_affordance(cfg.dataset, out_dir, model_cfg, train_cfg, cfg.device, cfg.progress)
     print(f"trained to step {summary['step']} in {summary['seconds']:.1f} s; checkpoint {summary['checkpoint']}")
     return summary
 
 
-CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
-
-
-@hydra.main(config_path=CONF_DIR, config_name="train_affordance", version_base="1.3")
-def main(cfg) -> None:
-    run(cfg)
+main = stage_main("train_affordance", run)
 
 
 if __name__ == "__main__":

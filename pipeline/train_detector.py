@@ -12,7 +12,6 @@ import logging
 from pathlib import Path
 from typing import Any
 
-import hydra
 import torch
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
@@ -20,7 +19,10 @@ from omegaconf import MISSING, OmegaConf
 import pipeline  # noqa: F401  (registers ${repo_root:})
 from pipeline.files import write_config
 from pipeline.schemas import ModelSchema, model_config, schema_of
+from pipeline.hydra_setup import stage_main
+from pipeline.validate import check_at_least
 from perception.detector.config import TrainConfig
+from perception.detector.dataset import read_manifest
 
 log = logging.getLogger(__name__)
 
@@ -52,22 +54,19 @@ def run(cfg) -> dict:
     """Train up to ``train.steps`` (resuming from ``out_dir``); returns the training summary."""
     from perception.detector.train import train_detector
 
-    if int(cfg.num_threads) > 0:
+    train_cfg = TrainConfig(**OmegaConf.to_container(cfg.train, resolve=True))
+    model_cfg = model_config(cfg.model)
+    read_manifest(cfg.dataset)  # a missing or empty dataset fails before anything is written
+    if check_at_least(cfg.num_threads, "num_threads", 0) > 0:
         torch.set_num_threads(int(cfg.num_threads))
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "train_config.yaml")
-    train_cfg = TrainConfig(**OmegaConf.to_container(cfg.train, resolve=True))
-    summary = train_detector(cfg.dataset, out_dir, model_config(cfg.model), train_cfg, cfg.device, cfg.progress)
+    summary = train_detector(cfg.dataset, out_dir, model_cfg, train_cfg, cfg.device, cfg.progress)
     print(f"trained to step {summary['step']} in {summary['seconds']:.1f} s; checkpoint {summary['checkpoint']}")
     return summary
 
 
-CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
-
-
-@hydra.main(config_path=CONF_DIR, config_name="train_detector", version_base="1.3")
-def main(cfg) -> None:
-    run(cfg)
+main = stage_main("train_detector", run)
 
 
 if __name__ == "__main__":

@@ -20,6 +20,7 @@ from perception.affordance.interactions import PRIMITIVES, PullConfig, execute_p
 from perception.assets.generator import generate_object
 from perception.assets.layout import GeneratorConfig
 from perception.assets.loader import load_partnet_mobility
+from perception.config_checks import check_at_least, check_unit_interval
 from perception.dataset.annotate import link_index_lut, link_mask
 from perception.dataset.shards import write_shard
 from perception.world.camera import CameraConfig, HeadCamera
@@ -44,6 +45,11 @@ class InteractionJob:
     scene: SceneConfig = SceneConfig()
     camera: CameraConfig = CameraConfig()
     pull: PullConfig = PullConfig()
+
+    def __post_init__(self) -> None:
+        check_at_least(self, 1, "num_objects", "configs", "pixels", "num_shards")
+        check_at_least(self, 0, "seed", "object_seed")
+        check_unit_interval(self, "open_probability")
 
     def shard_objects(self, shard: int) -> list[int]:
         return [i for i in range(self.num_objects) if i % self.num_shards == shard]

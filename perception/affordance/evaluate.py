@@ -9,7 +9,6 @@ Where2Act's per-primitive protocol. ``DEFINITIONS`` states every metric; it is w
 """
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import matplotlib
@@ -25,6 +24,7 @@ from perception.affordance.interactions import PRIMITIVES  # noqa: E402
 from perception.affordance.metrics import pr_auc, success_rate  # noqa: E402
 from perception.affordance.model import ActionabilityUNet  # noqa: E402
 from perception.affordance.train import InteractionDataset  # noqa: E402
+from perception.config_checks import strict_dumps  # noqa: E402
 
 
 @torch.no_grad()
@@ -111,7 +111,7 @@ def evaluate_affordance(model: ActionabilityUNet, dataset_dir: str | Path, out_d
     heat = heatmaps(model, torch.stack([data.image(i) for i in range(len(data))]))
     labelled = heat[data.frame, data.primitive, data.pixel[:, 0], data.pixel[:, 1]]
     results = {"pr_auc": pr_auc(labelled, data.success), "labels": int(len(data.success)),
-               "label_success_rate": float(np.mean(data.success)) if len(data.success) else float("nan")}
+               "label_success_rate": float(np.mean(data.success)) if len(data.success) else None}
     top, rand = {p: [] for p in PRIMITIVES}, {p: [] for p in PRIMITIVES}
     best_top, best_rand, best_prims, pixel_rand, agree, pulls, f = [], [], [], [], [], [], 0
     objects = list(dict.fromkeys(fr["object_index"] for fr in data.frames))  # stored (shard) order
@@ -178,6 +178,6 @@ def evaluate_affordance(model: ActionabilityUNet, dataset_dir: str | Path, out_d
     results["definitions"] = DEFINITIONS
     out_dir.mkdir(parents=True, exist_ok=True)
     tmp = out_dir / ".pulls.json.tmp"
-    tmp.write_text(json.dumps(pulls))
+    tmp.write_text(strict_dumps(pulls))
     tmp.replace(out_dir / "pulls.json")
     return results

@@ -25,11 +25,14 @@ from tqdm import tqdm
 
 from perception.affordance.model import ActionabilityUNet, UNetConfig
 from perception.checkpoint_io import CheckpointError, checkpoint_path, read_checkpoint, resume_checkpoint, save_atomic
+from perception.config_checks import check_at_least, check_positive
 from perception.detector.dataset import DatasetError, read_manifest
 from perception.detector.train import batch_indices
 
 KIND = "affordance"
 """``kind`` of an actionability checkpoint (``perception.checkpoint_io``)."""
+COLLECT_COMMAND = "pipeline.collect_interactions"
+"""The stage that writes interaction datasets (named in a bad dataset's error)."""
 
 
 @dataclass(frozen=True)
@@ -58,13 +61,18 @@ class AffordanceTrainConfig:
     log_every: int = 25
     seed: int = 0
 
+    def __post_init__(self) -> None:
+        check_at_least(self, 1, "steps", "batch_size", "checkpoint_every", "log_every")
+        check_at_least(self, 0, "seed")
+        check_positive(self, "lr")
+
 
 class InteractionDataset:
     """Frames and labels of an interaction dataset (``perception.affordance.collect``), in memory."""
 
     def __init__(self, root: str | Path, image_size: int):
         self.root = Path(root)
-        self.manifest = read_manifest(self.root)
+        self.manifest = read_manifest(self.root, COLLECT_COMMAND)
         parts = {k: [] for k in ("rgb", "depth", "mask", "movable", "frame", "pixel", "primitive", "success")}
         offset = 0
         self.frames: list[dict] = []

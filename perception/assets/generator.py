@@ -9,7 +9,6 @@ the joint origin, an empty ``base`` link and the fixed ``rpy="pi/2 0 -pi/2"`` jo
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
 import shutil
 from pathlib import Path
@@ -20,6 +19,7 @@ import trimesh
 
 from perception.assets.layout import CabinetLayout, Compartment, GeneratorConfig, sample_layout
 from perception.assets.obj_writer import TriMesh, mtl_bytes, obj_text
+from perception.config_checks import strict_dumps
 
 BASE_RPY = "1.570796326794897 0 -1.570796326794897"
 GAP = 0.003  # between a moving front and its opening, metres
@@ -200,9 +200,9 @@ def write_layout(lay: CabinetLayout, folder: Path, name: str, meta: dict | None 
     ET.indent(robot, "\t")
     ET.ElementTree(robot).write(folder / "mobility.urdf", encoding="unicode", xml_declaration=True)
     (folder / "semantics.txt").write_text("\n".join(semantics) + "\n")
-    (folder / "mobility_v2.json").write_text(json.dumps(mobility))
+    (folder / "mobility_v2.json").write_text(strict_dumps(mobility))
     meta = {"model_cat": "StorageFurniture", "anno_id": name, "layout": dataclasses.asdict(lay), **(meta or {})}
-    (folder / "meta.json").write_text(json.dumps(meta, indent=1))
+    (folder / "meta.json").write_text(strict_dumps(meta, indent=1))
 
 
 def generate_object(config: GeneratorConfig, seed: int, out_dir: str | Path, name: str | None = None) -> Path:

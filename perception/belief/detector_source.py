@@ -16,6 +16,7 @@ import numpy as np
 
 from perception.belief.config import BeliefConfig, BeliefError
 from perception.belief.particles import KinematicBelief
+from perception.config_checks import check_at_least
 from perception.detector.config import NoiseConfig
 from perception.detector.refine import RefineConfig
 from perception.world.camera import CameraConfig, HeadCamera
@@ -34,6 +35,9 @@ class DetectorBeliefConfig:
     """The detector's noise model (input noise, class and joint perturbations)."""
     refine: RefineConfig = field(default_factory=RefineConfig)
     """Depth refinement of the predicted axes and origins."""
+
+    def __post_init__(self) -> None:
+        check_at_least(self, 1, "views")
 
 
 class DetectorBelief:

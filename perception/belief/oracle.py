@@ -15,6 +15,7 @@ import numpy as np
 
 from perception.assets.kinematics import joint_axes
 from perception.belief.particles import PRISMATIC, REVOLUTE, KinematicBelief
+from perception.config_checks import check_at_least, check_positive, check_unit_interval
 from perception.world.camera import Frame
 from perception.world.scene import CabinetWorld
 
@@ -32,6 +33,11 @@ class OracleConfig:
     """Probability a wrong hypothesis has the other joint type."""
     voxel: float = 0.01
     """Voxel edge of the observed cloud, metres."""
+
+    def __post_init__(self) -> None:
+        check_at_least(self, 1, "num_particles")
+        check_unit_interval(self, "keep_true", "type_flip")
+        check_positive(self, "voxel")
 
 
 def _voxel_ids(points: np.ndarray, voxel: float) -> np.ndarray:

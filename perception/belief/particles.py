@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from perception.config_checks import strict_dumps
 from perception.observation.prediction import JointHypothesis, LinkHypothesis
 from perception.observation.visibility import PinholeCamera
 
@@ -144,7 +145,7 @@ class KinematicBelief:
         tmp = path.with_name(path.name + ".tmp.npz")
         arrays = {name: getattr(self, name) for name in ARRAY_FIELDS}
         np.savez_compressed(tmp, **arrays, image_size=np.array(self.image_size),
-                            meta=np.array(json.dumps({"format_version": FORMAT_VERSION, **self.meta})))
+                            meta=np.array(strict_dumps({"format_version": FORMAT_VERSION, **self.meta})))
         tmp.replace(path)
         return path
 

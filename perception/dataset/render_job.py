@@ -21,6 +21,7 @@ from perception.assets.generator import generate_object
 from perception.assets.kinematics import joint_axes
 from perception.assets.layout import GeneratorConfig
 from perception.assets.loader import load_partnet_mobility
+from perception.config_checks import check_at_least, check_unit_interval
 from perception.dataset.annotate import link_index_lut, link_mask, movable_link_annotations
 from perception.dataset.coco import coco_document
 from perception.dataset.laps import Laps
@@ -50,6 +51,11 @@ class RenderJob:
     """A real PartNet-Mobility folder rendered instead of generated objects."""
     scene: SceneConfig = SceneConfig()
     camera: CameraConfig = CameraConfig()
+
+    def __post_init__(self) -> None:
+        check_at_least(self, 1, "num_objects", "configs", "views", "num_shards")
+        check_at_least(self, 0, "seed", "object_seed")
+        check_unit_interval(self, "open_probability")
 
     def shard_objects(self, shard: int) -> list[int]:
         return [i for i in range(self.num_objects) if i % self.num_shards == shard]

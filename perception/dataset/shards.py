@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from perception.config_checks import strict_dumps
+
 SUMMARY = "summary.json"
 
 
@@ -45,7 +47,7 @@ def write_shard(out_dir: Path, index: int, arrays: dict[str, np.ndarray], docume
     tmp.mkdir(parents=True)
     write_npz(tmp / "frames.npz", arrays)
     for name, doc in documents.items():
-        (tmp / f"{name}.json").write_text(json.dumps(doc))
+        (tmp / f"{name}.json").write_text(strict_dumps(doc))
     if final.exists():  # a complete shard from a concurrent run: keep it, it has the same content
         shutil.rmtree(tmp)
         return final
@@ -127,7 +129,9 @@ def remove_stale(out_dir: Path, index: int) -> list[Path]:
 def update_manifest(out_dir: Path, config: dict, num_shards: int) -> dict:
     """Rescan the complete shards and rewrite ``manifest.json`` atomically (under a lock for parallel shards).
 
-    Raises ``ValueError`` naming the manifest when it was written for a different config."""
+    A manifest of another config whose job completed no shard (it failed early) is replaced, and the objects
+    it generated are removed, so a corrected rerun starts over; with complete shards it raises ``ValueError``
+    naming the manifest and what to do."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     digest = config_hash(config)
@@ -136,9 +140,13 @@ def update_manifest(out_dir: Path, config: dict, num_shards: int) -> dict:
         path = out_dir / "manifest.json"
         if path.is_file():
             old = json.loads(path.read_text()).get("config_hash")
-            if old != digest:
-                raise ValueError(f"{path}: config_hash {old!r} differs from this run's {digest!r}; "
-                                 "use another out_dir or delete the old dataset")
+            done = sorted((out_dir / "shards").glob(f"shard_*/{SUMMARY}"))
+            if old != digest and done:
+                raise ValueError(f"{path}: config_hash {old!r} differs from this run's {digest!r} and "
+                                 f"{len(done)} of its shards are complete; use another out_dir, or delete "
+                                 f"{out_dir} to start over")
+            if old != digest:  # an unfinished job of another config: its generated objects may differ
+                shutil.rmtree(out_dir / "objects", ignore_errors=True)
         shards = []
         for i in range(num_shards):
             if is_complete(out_dir, i):
@@ -154,6 +162,6 @@ def update_manifest(out_dir: Path, config: dict, num_shards: int) -> dict:
             "shards": shards,
         }
         tmp = path.with_name(f".manifest.json.tmp-{os.getpid()}")
-        tmp.write_text(json.dumps(manifest, indent=1))
+        tmp.write_text(strict_dumps(manifest, indent=1))
         os.replace(tmp, path)
     return manifest

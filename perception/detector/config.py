@@ -8,6 +8,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from perception.config_checks import check_at_least, check_positive, check_unit_interval
+
 MOTION_TYPES = ("prismatic", "revolute", "fixed")
 """Motion-type classes of the motion head (URDF ``continuous`` counts as revolute)."""
 
@@ -120,6 +122,12 @@ class TrainConfig:
     mirror TTA at inference (``DetectorConfig.flip_tta``; measured: docs/results.md)."""
     seed: int = 0
     """Seeds weight init, batch order and the sampling inside Mask R-CNN."""
+
+    def __post_init__(self) -> None:
+        check_at_least(self, 1, "steps", "batch_size", "checkpoint_every", "log_every")
+        check_at_least(self, 0, "warmup_steps", "image_every", "min_pixels", "seed")
+        check_positive(self, "lr")
+        check_unit_interval(self, "mirror")
 
 
 @dataclass(frozen=True)

@@ -34,18 +34,22 @@ class DatasetError(ValueError):
     """A dataset directory that is not a render-stage dataset (the message names the path)."""
 
 
-def read_manifest(root: Path) -> dict:
-    """``manifest.json`` of ``root``, or ``DatasetError`` saying what is missing."""
+def read_manifest(root: Path, command: str = "pipeline.render") -> dict:
+    """``manifest.json`` of ``root``, or ``DatasetError`` saying what is missing; ``command``: the stage
+    that writes such a dataset (named in the message)."""
     root = Path(root)
     path = root / "manifest.json"
     if not root.is_dir():
-        raise DatasetError(f"dataset={root}: no such directory (render one with `python -m pipeline.render`)")
+        raise DatasetError(f"dataset={root}: no such directory (make one with `python -m {command}`)")
     if not path.is_file():
-        raise DatasetError(f"dataset={root}: no manifest.json there; expected a `python -m pipeline.render` "
+        raise DatasetError(f"dataset={root}: no manifest.json there; expected a `python -m {command}` "
                            "output directory (manifest.json + shards/)")
     manifest = json.loads(path.read_text())
     if not manifest.get("shards"):
-        raise DatasetError(f"{path}: lists no complete shard; rerun the render stage to finish it")
+        raise DatasetError(f"{path}: lists no complete shard; rerun `python -m {command}` to finish it")
+    if manifest.get("frames") == 0:
+        raise DatasetError(f"{path}: its complete shards hold 0 frames; make a dataset with frames "
+                           f"(`python -m {command}` into another out_dir)")
     return manifest
 
 

@@ -9,7 +9,6 @@ the step, so a resumed run draws the same batches as an uninterrupted one.
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import time
 from pathlib import Path
@@ -21,6 +20,7 @@ from torchvision.utils import draw_segmentation_masks
 from tqdm import tqdm
 
 from perception.checkpoint_io import CheckpointError, checkpoint_path, resume_checkpoint, save_atomic
+from perception.config_checks import strict_dumps
 from perception.detector.checkpoint import KIND, checked_checkpoint, model_state
 from perception.detector.config import DetectorConfig, TrainConfig
 from perception.detector.dataset import ShardDataset, collate, mirror
@@ -154,6 +154,6 @@ def train_detector(dataset_dir: str | Path, out_dir: str | Path, model_cfg: Dete
     seconds = time.perf_counter() - t0
     summary = {"step": max([start, *losses]), "losses": losses, "seconds": seconds,
                "checkpoint": str(last) if last else None}
-    (out_dir / "train_summary.json").write_text(json.dumps(summary | {"losses": list(losses.items())[-20:]}))
+    (out_dir / "train_summary.json").write_text(strict_dumps(summary | {"losses": list(losses.items())[-20:]}))
     return summary
 
