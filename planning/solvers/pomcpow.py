@@ -189,8 +189,11 @@ class POMCPOW:
             weight = math.exp(self.loglik(onode.obs, sp, anode.action))  # the node's own observation
             onode.push(sp, reward, done, weight)
             sp, reward, done = onode.sample_particle(rng)
-            onode.m += 1
-            anode.m_total += 1
+            # M(hao) counts only generations while widening is open: Sunberg & Kochenderfer (2018), the
+            # POMCPOW algorithm increments M(hao) inside the |C(ha)| <= k_o N(ha)^alpha_o branch and
+            # only samples o by M in the else branch (POMCPOW.jl likewise pushes to ``generated`` only
+            # there). Counting the picks too makes the pick distribution rich-get-richer instead of the
+            # frequency with which G produced each observation.
             return onode, sp, reward, done, False
         onode = anode.obs_children.get(obs)
         new = onode is None

@@ -111,3 +111,21 @@ def test_strug_rejects_a_domain_declaring_moving_latent_parameters():
     tiger.static_latent = False
     with pytest.raises(ValueError, match="static latent"):
         make_solver("strug", tiger)
+
+
+def test_saturated_observation_widening_does_not_count_picks_as_generations():
+    """Regression (issue 20, item 6): M(hao) grows only while observation widening is open, as in
+    Sunberg & Kochenderfer's POMCPOW; a pick from a saturated C(ha) is not a generation."""
+    domain = TwoObservations()
+    search = POMCPOW(domain, POMCPOWConfig(num_sims=1, k_obs=1.0, alpha_obs=0.0))
+    node, anode = BeliefNode(), ActionNode(("go",))
+    rng = np.random.default_rng(0)
+    for state in (0, 1):  # widening open: |C(ha)| <= 1 * N^0, two generated children
+        search._transition(node, anode, state, rng)
+        anode.n += 1
+    assert [o.m for o in anode.obs_list] == [1, 1] and anode.m_total == 2
+    for i in range(50):  # saturated: every transition picks an existing child
+        search._transition(node, anode, i % 2, rng)
+        anode.n += 1
+    assert [o.m for o in anode.obs_list] == [1, 1] and anode.m_total == 2
+    assert sum(len(o.states) for o in anode.obs_list) == 52  # the particles were still appended
