@@ -3,6 +3,11 @@
 Depletion (no particle explains the observation) is a handled case: the updater *reinvigorates* the
 belief, from the domain's ``reinvigorate(action, obs, n, rng)`` if it has one, else by keeping the
 propagated particles with uniform weights, and reports it in ``UpdateInfo.depleted``.
+
+The hook's contract: its states are draws from an approximate posterior given ``obs`` alone (they already
+follow the reading), so they get equal weights. Weighting them by Z(obs | s) as well would count the
+observation twice: on lightdark1d at obs = 2 it shrinks the belief's spread from the proposal's 2.1 to 1.3
+(docs/results.md, issue 20).
 """
 from __future__ import annotations
 

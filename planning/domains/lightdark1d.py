@@ -100,8 +100,10 @@ class LightDark1D:
     def reinvigorate(self, action: Action, obs: float, n: int, rng) -> list[LightDark1DState]:
         """``n`` states plausible under ``obs``: y ~ N(obs, s(obs)^2), done as ``action`` leaves it.
 
-        A proposal, not the exact posterior (which needs the prior): the particle filter weights these by
-        ``obs_log_likelihood``. s(obs) approximates s(y) because the noise is small where it matters.
+        Draws from an approximate posterior given ``obs`` alone (the prior has just failed to explain it),
+        so the particle filter keeps them equally weighted: weighting them by ``obs_log_likelihood`` again
+        would count the observation twice. s(obs) approximates s(y) because the noise is small where it
+        matters.
         """
         done = action[0] == 0
         sigma = observation_std(obs)

@@ -149,10 +149,12 @@ class LightDark2D:
         return -0.5 * z * z + self._log_obs_norm
 
     def reinvigorate(self, action: Action, obs, n: int, rng) -> list[LightDark2DState]:
-        """``n`` states consistent with ``obs``; a proposal the particle filter then weights.
+        """``n`` states consistent with ``obs``, drawn from an approximate posterior given ``obs`` alone.
 
         A wall reading fixes that coordinate near the reading (and at the wall); a coordinate the
-        observation says nothing about is drawn uniformly over where ``obs`` allows it to be.
+        observation says nothing about is drawn uniformly over where ``obs`` allows it to be. The draws
+        already follow the reading, so the particle filter keeps them equally weighted (weighting them by
+        ``obs_log_likelihood`` again would count the observation twice).
         """
         done = action[0] == "stop"
         sigma = self.observation_noise_std

@@ -81,3 +81,19 @@ def test_episodes_report_depletions():
 def test_bad_updater_settings_name_the_field(field, value):
     with pytest.raises(ValueError, match=field):
         ParticleFilterConfig(**{field: value})
+
+
+def test_reinvigorated_particles_are_not_weighted_by_the_observation_twice():
+    """Issue 20, item 6: the domain's reinvigoration draws already follow the reading (an approximate
+    posterior given obs alone), so the filter keeps them equally weighted, with the proposal's spread
+    (weighting by Z again would shrink the x spread from ~0.015 to ~0.011 at this reading)."""
+    domain = make_domain("lightdark2d")
+    belief = ParticleBelief([(2.0, 5.0, False)] * 100)  # far from the wall that the reading comes from
+    obs = ("x", 10.03)
+    updated, info = ParticleFilter(domain, ParticleFilterConfig(n_particles=4000)).update(
+        belief, ("right", 1.0), obs, np.random.default_rng(6))
+    assert info.depleted and len(updated) == 4000
+    assert np.allclose(updated.weights, updated.weights[0])
+    xs = np.array([s[0] for s in updated.particles])
+    proposal = np.array([s[0] for s in domain.reinvigorate(("right", 1.0), obs, 4000, np.random.default_rng(7))])
+    assert np.std(xs) == pytest.approx(np.std(proposal), rel=0.08)
