@@ -14,10 +14,16 @@ class ParticleBelief:
     """A weighted set of state particles. ``weights`` are non-negative and need not be normalized.
 
     Treated as immutable by solvers and updaters: operations return new beliefs.
+
+    ``steps_left`` is the number of decisions the episode still allows, this one included (None:
+    unknown). Time to go is part of a finite-horizon problem's information state that the agent knows
+    exactly, so it travels with the belief: the planner's signature stays ``plan(belief, rng)`` and the
+    generative model needs no clock in its state. ``run_episode`` sets it; the updater decrements it.
     """
 
     particles: list[State]
     weights: np.ndarray = field(default=None)  # type: ignore[assignment]
+    steps_left: int | None = None
 
     def __post_init__(self) -> None:
         if len(self.particles) == 0:
@@ -29,6 +35,8 @@ class ParticleBelief:
             raise ValueError(f"weights shape {self.weights.shape} != ({len(self.particles)},)")
         if not np.all(np.isfinite(self.weights)) or np.any(self.weights < 0) or self.weights.sum() <= 0:
             raise ValueError("ParticleBelief weights must be finite, non-negative and not all zero")
+        if self.steps_left is not None and self.steps_left < 0:
+            raise ValueError(f"ParticleBelief.steps_left must be >= 0 or None, got {self.steps_left}")
 
     def __len__(self) -> int:
         return len(self.particles)
@@ -60,7 +68,11 @@ class ParticleBelief:
         cumulative = np.cumsum(self.probabilities)
         positions = (rng.random() + np.arange(n)) / n
         idx = np.searchsorted(cumulative, positions, side="right").clip(0, len(self.particles) - 1)
-        return ParticleBelief([self.particles[i] for i in idx])
+        return ParticleBelief([self.particles[i] for i in idx], steps_left=self.steps_left)
+
+    def planning_horizon(self, max_depth: int) -> int:
+        """The deepest a search from this belief should look: ``max_depth`` capped by ``steps_left``."""
+        return max_depth if self.steps_left is None else max(1, min(max_depth, self.steps_left))
 
     def map_state(self) -> State:
         """The particle with the largest weight (the most likely hypothesis)."""

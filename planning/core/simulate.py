@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import numpy as np
@@ -54,13 +54,14 @@ def run_episode(
 
     The true initial state is drawn from the domain's b0 (the agent's ``initial_belief`` is a particle
     approximation of the same b0). The episode ends on ``done`` or after ``max_steps`` (default the domain's).
+    An ``initial_belief`` without ``steps_left`` gets the horizon, so planners see the time to go.
     """
     horizon = domain.info.max_steps if max_steps is None else max_steps
     if horizon < 1:
         raise ValueError(f"max_steps must be >= 1, got {horizon}")
     gamma = domain.info.discount
     state = domain.sample_initial_state(world_rng)
-    belief = initial_belief
+    belief = initial_belief if initial_belief.steps_left is not None else replace(initial_belief, steps_left=horizon)
     result = EpisodeResult(0.0, 0.0, 0, states=[state])
     if keep_beliefs:
         result.beliefs.append(belief)

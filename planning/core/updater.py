@@ -61,10 +61,14 @@ class ParticleFilter:
         self.weighted = has_obs_likelihood(domain) and domain.info.continuous_observations
 
     def update(self, belief: ParticleBelief, action: Action, obs: Observation, rng) -> tuple[ParticleBelief, UpdateInfo]:
-        """Condition ``belief`` on taking ``action`` and observing ``obs``."""
+        """Condition ``belief`` on taking ``action`` and observing ``obs``; one fewer step is left."""
         if self.weighted:
-            return self._weighting(belief, action, obs, rng)
-        return self._rejection(belief, action, obs, rng)
+            new, info = self._weighting(belief, action, obs, rng)
+        else:
+            new, info = self._rejection(belief, action, obs, rng)
+        if belief.steps_left is not None:  # ``new`` was built here, so setting the field mutates no input
+            new.steps_left = max(0, belief.steps_left - 1)
+        return new, info
 
     def _rejection(self, belief, action, obs, rng):
         n = self.config.n_particles

@@ -101,7 +101,7 @@ class ActiveLearning:
             action, info = self.explore.plan(belief, rng)
         else:
             mode = histogram_mode(root, cfg.entropy_bin)
-            action, info = self.exploit.plan(ParticleBelief([mode]), rng)
+            action, info = self.exploit.plan(ParticleBelief([mode], steps_left=belief.steps_left), rng)
         info.update(phase=phase, belief_entropy=entropy)
         return action, info
 

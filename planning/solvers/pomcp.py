@@ -37,7 +37,7 @@ class POMCPConfig:
     ucb_c: float | None = None
     """UCB exploration constant; None uses the domain's one-step reward range."""
     max_depth: int = 50
-    """Deepest tree-plus-rollout depth of a simulation."""
+    """Deepest tree-plus-rollout depth of a simulation (capped by the belief's ``steps_left``)."""
     rollout: str = "random"
     """'random' (uniform actions) or 'heuristic' (the domain's heuristic_plan from the rollout state)."""
     reuse_tree: bool = False
@@ -86,6 +86,7 @@ class POMCP:
         self.continuous_obs = domain.info.continuous_observations
         require_heuristic(domain, config.rollout)
         self._reused: _VNode | None = None
+        self._depth = config.max_depth
 
     def notify(self, action, obs) -> None:
         """Tell a tree-reusing planner what was executed and observed (no-op without reuse)."""
@@ -104,6 +105,7 @@ class POMCP:
         t0 = time.perf_counter()
         cumulative = cumulative_weights(belief.probabilities)
         particles = belief.particles
+        self._depth = belief.planning_horizon(self.config.max_depth)  # never plan past the episode's end
         sims = 0
         depth_reached = 0
         for _ in SearchBudget(self.config.num_sims, self.config.max_seconds).iterations():
@@ -126,7 +128,7 @@ class POMCP:
         """Run one simulation down the tree from ``node``; returns the deepest tree depth reached."""
         domain = self.domain
         gamma = domain.info.discount
-        max_depth = self.config.max_depth
+        max_depth = self._depth
         path: list[tuple[_VNode, _QNode, float]] = []
         reached = depth
         value = 0.0

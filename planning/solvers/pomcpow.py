@@ -47,7 +47,7 @@ class POMCPOWConfig:
     ucb_c: float | None = None
     """UCB exploration constant; None uses the domain's one-step reward range."""
     max_depth: int = 50
-    """Deepest tree-plus-rollout depth of a simulation."""
+    """Deepest tree-plus-rollout depth of a simulation (capped by the belief's ``steps_left``)."""
     rollout: str = "random"
     """'random' (uniform schema actions) or 'heuristic' (the domain's heuristic_plan from the rollout state)."""
     k_action: float = 4.0
@@ -111,6 +111,7 @@ class POMCPOW:
         self.action_widening = (not self.schema.is_discrete) if widen is None else widen
         self.all_actions = self.schema.prefixes() if self.schema.is_discrete else None
         self.continuous_obs = domain.info.continuous_observations
+        self._depth = config.max_depth
         self.loglik = getattr(domain, "obs_log_likelihood", None)
         if self.continuous_obs and self.loglik is None:
             raise ValueError(f"pomcpow needs obs_log_likelihood for continuous observations ({domain.info.name})")
@@ -125,6 +126,7 @@ class POMCPOW:
         frng = FastRandom.wrap(rng)
         t0 = time.perf_counter()
         root = BeliefNode()
+        self._depth = belief.planning_horizon(self.config.max_depth)  # never plan past the episode's end
         if belief_reward is not None:
             root.summary = belief_reward.root_belief(belief, frng)
         cumulative = cumulative_weights(belief.probabilities)
@@ -149,7 +151,8 @@ class POMCPOW:
         path: list[tuple[BeliefNode, ActionNode, float]] = []
         depth, value = 0, 0.0
         reward_fn = self._belief_reward
-        while depth < cfg.max_depth:
+        max_depth = self._depth
+        while depth < max_depth:
             anode = select_action(self, node, rng)
             if anode.bonus is None:
                 has_summary = reward_fn is not None and node.summary is not None
@@ -160,7 +163,7 @@ class POMCPOW:
             if done:
                 break
             if new:
-                value = self._rollout(state, cfg.max_depth - depth, rng)
+                value = self._rollout(state, max_depth - depth, rng)
                 break
             node = onode
         max_backup = cfg.backup == "max"

@@ -46,7 +46,7 @@ class STRUGConfig(POMCPOWConfig):
     rollouts: int = 5
     """K: rollouts per entry of S."""
     plan_horizon: int | None = None
-    """Longest per-particle plan; None uses the search's max_depth."""
+    """Longest per-particle plan; None uses the search's max_depth (either capped by ``steps_left``)."""
     use_domain_planner: bool = True
     """Use the domain's heuristic_plan where it has one (else the generic determinized UCT)."""
     planner_sims: int = 300
@@ -88,7 +88,7 @@ class STRUG:
 
     def plan(self, belief: ParticleBelief, rng) -> tuple[tuple, dict]:
         cfg = self.config
-        horizon = cfg.plan_horizon or cfg.max_depth
+        horizon = belief.planning_horizon(cfg.plan_horizon or cfg.max_depth)
         t0 = time.perf_counter()
         root = sample_root_particles(belief, cfg.num_plan_particles, rng)
         plans = [

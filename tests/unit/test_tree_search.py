@@ -129,3 +129,57 @@ def test_saturated_observation_widening_does_not_count_picks_as_generations():
         anode.n += 1
     assert [o.m for o in anode.obs_list] == [1, 1] and anode.m_total == 2
     assert sum(len(o.states) for o in anode.obs_list) == 52  # the particles were still appended
+
+
+class Wages:
+    """Reward 1 for every step worked, for ever, undiscounted: a value counts the steps a search looked ahead."""
+
+    info = DomainInfo("wages", 1.0, 3, (0.0, 1.0), True)
+    action_schema = ActionSchema((DiscreteChoice("a", ("work",)),))
+    static_latent = True
+
+    def sample_initial_state(self, rng):
+        return 0
+
+    def step(self, s, a, rng):
+        return StepResult(s, 1e-3 * rng.standard_normal(), 1.0, False)
+
+    def is_terminal(self, s):
+        return False
+
+    def obs_log_likelihood(self, obs, s, a):
+        return -0.5 * (obs / 1e-3) ** 2
+
+    def heuristic_plan(self, s, max_steps):
+        return [("work",)] * max_steps
+
+
+@pytest.mark.parametrize("solver", ["pomcp", "pomcpow"])
+@pytest.mark.parametrize("rollout", ["random", "heuristic"])
+def test_search_never_plans_past_the_steps_left_in_the_episode(solver, rollout):
+    """Regression (issue 20, item 6): with 3 steps left, tree plus rollout see exactly 3 rewards, not max_depth."""
+    planner = make_solver(solver, Wages(), num_sims=50, max_depth=50, rollout=rollout)
+    _, info = planner.plan(ParticleBelief([0], steps_left=3), np.random.default_rng(0))
+    assert info["depth_reached"] <= 3
+    assert max(info["q_values"].values()) == pytest.approx(3.0)
+    _, info = planner.plan(ParticleBelief([0]), np.random.default_rng(0))  # unknown: max_depth
+    assert max(info["q_values"].values()) == pytest.approx(50.0)
+
+
+def test_updater_and_episode_count_down_the_steps_left():
+    from planning.core.simulate import run_episode
+    from planning.core.updater import ParticleFilter, ParticleFilterConfig
+
+    domain = make_domain("lightdark1d")
+    seen = []
+
+    class Record:
+        def plan(self, belief, rng):
+            seen.append(belief.steps_left)
+            return (1,), {}
+
+    belief = ParticleBelief([(2.0, False)] * 10)
+    run_episode(domain, Record(), ParticleFilter(domain, ParticleFilterConfig(10)), belief,
+                np.random.default_rng(0), np.random.default_rng(1), max_steps=4)
+    assert seen == [4, 3, 2, 1]
+    assert belief.steps_left is None  # the caller's belief is not mutated
