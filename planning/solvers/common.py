@@ -43,11 +43,13 @@ def validate_common(name: str, max_depth: int, ucb_c: float | None) -> None:
 
 
 def default_ucb_c(domain: POMDP, ucb_c: float | None) -> float:
-    """The UCB exploration constant: the configured one, else the domain's one-step reward range."""
+    """The UCB exploration constant (eq. 10's c): the configured one, else the domain's maximum one-step
+    reward, as the STRUG paper sets it ("we set c to be the maximum reward", Sec. IV-C). A domain whose
+    rewards are all <= 0 has no positive maximum to explore with; it gets the reward range instead."""
     if ucb_c is not None:
         return ucb_c
     lo, hi = domain.info.reward_range
-    return float(hi - lo)
+    return float(hi) if hi > 0 else float(hi - lo)
 
 
 def execute_plan(domain: POMDP, plan, state, rng) -> float:

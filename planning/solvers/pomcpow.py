@@ -45,7 +45,7 @@ class POMCPOWConfig:
     max_seconds: float | None = None
     """Wall-clock seconds per decision (None: only num_sims limits)."""
     ucb_c: float | None = None
-    """UCB exploration constant; None uses the domain's one-step reward range."""
+    """UCB exploration constant; None uses the domain's maximum one-step reward (the STRUG paper's c)."""
     max_depth: int = 50
     """Deepest tree-plus-rollout depth of a simulation (capped by the belief's ``steps_left``)."""
     rollout: str = "random"

@@ -183,3 +183,16 @@ def test_updater_and_episode_count_down_the_steps_left():
                 np.random.default_rng(0), np.random.default_rng(1), max_steps=4)
     assert seen == [4, 3, 2, 1]
     assert belief.steps_left is None  # the caller's belief is not mutated
+
+
+@pytest.mark.parametrize("domain_name", ["tiger", "extended_tiger", "lightdark1d", "lightdark2d"])
+@pytest.mark.parametrize("solver", ["pomcp", "pomcpow", "strug"])
+def test_default_ucb_constant_is_the_maximum_reward_as_in_the_paper(domain_name, solver):
+    """Issue 20, item 6: STRUG Sec. IV-C sets c to the maximum reward (10 here), not the range (20)."""
+    domain = make_domain(domain_name)
+
+    def constant(planner):
+        return planner.search.c if solver == "strug" else planner.c
+
+    assert constant(make_solver(solver, domain)) == domain.info.reward_range[1] == 10.0
+    assert constant(make_solver(solver, domain, ucb_c=3.0)) == 3.0
