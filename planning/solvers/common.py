@@ -88,13 +88,13 @@ def heuristic_rollout(domain: POMDP, state, depth: int, rng) -> float:
     return execute_plan(domain, domain.heuristic_plan(state, depth), state, rng)
 
 
-def check_rollout(name: str, rollout: str) -> None:
-    """Fail on an unknown rollout policy name."""
-    if rollout not in ("random", "heuristic"):
-        raise ValueError(f"{name}.rollout must be 'random' or 'heuristic', got {rollout!r}")
+def check_rollout(name: str, rollout: str, valid: tuple[str, ...] = ("random", "heuristic")) -> None:
+    """Fail on a rollout policy name outside ``valid``."""
+    if rollout not in valid:
+        raise ValueError(f"{name}.rollout must be one of {valid}, got {rollout!r}")
 
 
 def require_heuristic(domain: POMDP, rollout: str) -> None:
-    """Fail at construction if ``rollout='heuristic'`` and the domain has no ``heuristic_plan``."""
-    if rollout == "heuristic" and not callable(getattr(domain, "heuristic_plan", None)):
-        raise ValueError(f"rollout='heuristic' but domain {domain.info.name} has no heuristic_plan")
+    """Fail at construction if the rollout needs the domain's ``heuristic_plan`` and there is none."""
+    if rollout in ("heuristic", "belief_heuristic") and not callable(getattr(domain, "heuristic_plan", None)):
+        raise ValueError(f"rollout={rollout!r} but domain {domain.info.name} has no heuristic_plan")

@@ -28,6 +28,7 @@ from planning.solvers.common import (
     require_heuristic,
     validate_common,
 )
+from planning.solvers.leaf_belief import belief_heuristic_rollout, next_leaf_belief, root_leaf_belief
 from planning.solvers.tree import ActionNode, BeliefNode, most_visited, select_action, tree_stats
 
 
@@ -49,7 +50,11 @@ class POMCPOWConfig:
     max_depth: int = 50
     """Deepest tree-plus-rollout depth of a simulation (capped by the belief's ``steps_left``)."""
     rollout: str = "random"
-    """'random' (uniform schema actions) or 'heuristic' (the domain's heuristic_plan from the rollout state)."""
+    """'random' (uniform schema actions); 'heuristic' (the domain's heuristic_plan for the rollout state,
+    i.e. as if the state were known); 'belief_heuristic' (the heuristic_plan of a state drawn from the
+    leaf's belief, executed from the rollout state: see planning.solvers.leaf_belief)."""
+    leaf_particles: int = 20
+    """Particles per node's leaf belief (``rollout='belief_heuristic'`` only)."""
     k_action: float = 4.0
     """Action widening: a node holds at most k_action * N^alpha_action actions."""
     alpha_action: float = 0.25
@@ -78,7 +83,9 @@ class POMCPOWConfig:
         validate_common(name, self.max_depth, self.ucb_c)
         if self.observation_samples < 1:
             raise ValueError(f"{name}.observation_samples must be >= 1, got {self.observation_samples}")
-        check_rollout(name, self.rollout)
+        check_rollout(name, self.rollout, ("random", "heuristic", "belief_heuristic"))
+        if self.leaf_particles < 1:
+            raise ValueError(f"{name}.leaf_particles must be >= 1, got {self.leaf_particles}")
         if self.backup not in ("mean", "max"):
             raise ValueError(f"{name}.backup={self.backup!r}, expected mean or max")
         if self.final_action not in FINAL_ACTIONS:
@@ -112,6 +119,7 @@ class POMCPOW:
         self.all_actions = self.schema.prefixes() if self.schema.is_discrete else None
         self.continuous_obs = domain.info.continuous_observations
         self._depth = config.max_depth
+        self.belief_leaves = config.rollout == "belief_heuristic"
         self.loglik = getattr(domain, "obs_log_likelihood", None)
         if self.continuous_obs and self.loglik is None:
             raise ValueError(f"pomcpow needs obs_log_likelihood for continuous observations ({domain.info.name})")
@@ -129,6 +137,8 @@ class POMCPOW:
         self._depth = belief.planning_horizon(self.config.max_depth)  # never plan past the episode's end
         if belief_reward is not None:
             root.summary = belief_reward.root_belief(belief, frng)
+        if self.belief_leaves:
+            root.leaf_belief = root_leaf_belief(belief, self.config.leaf_particles, frng)
         cumulative = cumulative_weights(belief.probabilities)
         sims, deepest = 0, 0
         for _ in SearchBudget(self.config.num_sims, self.config.max_seconds).iterations():
@@ -163,7 +173,7 @@ class POMCPOW:
             if done:
                 break
             if new:
-                value = self._rollout(state, max_depth - depth, rng)
+                value = self._rollout(state, max_depth - depth, rng, onode)
                 break
             node = onode
         max_backup = cfg.backup == "max"
@@ -206,6 +216,10 @@ class POMCPOW:
             # Information that arrives with the episode's end is worth nothing: no bonus on terminal steps.
             if reward_fn is not None and node.summary is not None and not done:
                 onode.summary = reward_fn.next_belief(node.summary, anode.action, obs, rng)
+            if self.belief_leaves and not done:
+                onode.leaf_belief = next_leaf_belief(
+                    self.domain, node.leaf_belief, anode.action, obs, sp, cfg.leaf_particles, rng,
+                    self.loglik if self.continuous_obs else None)
         onode.m += 1
         anode.m_total += 1
         weight = math.exp(self.loglik(obs, sp, anode.action)) if self.continuous_obs else 1.0
@@ -215,9 +229,11 @@ class POMCPOW:
         sp, reward, done = onode.sample_particle(rng)
         return onode, sp, reward, done, False
 
-    def _rollout(self, state, depth: int, rng) -> float:
+    def _rollout(self, state, depth: int, rng, leaf: BeliefNode) -> float:
         if depth <= 0:
             return 0.0
+        if self.belief_leaves:
+            return belief_heuristic_rollout(self.domain, state, leaf.leaf_belief, depth, rng)
         if self.config.rollout == "heuristic":
             return heuristic_rollout(self.domain, state, depth, rng)
         return random_rollout(self.domain, state, depth, rng, self.schema.sample)

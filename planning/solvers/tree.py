@@ -9,7 +9,7 @@ from typing import Any
 class BeliefNode:
     """A history h: visit count, action children, and the belief-dependent reward's summary of b(h)."""
 
-    __slots__ = ("n", "actions", "action_index", "hpw", "summary")
+    __slots__ = ("n", "actions", "action_index", "hpw", "summary", "leaf_belief")
 
     def __init__(self) -> None:
         self.n = 0
@@ -17,6 +17,7 @@ class BeliefNode:
         self.action_index: dict = {}
         self.hpw: dict | None = None  # partial discrete prefix -> [n, q] and prefix -> continuous children
         self.summary: Any = None
+        self.leaf_belief: Any = None  # a few particles of b(h), for belief_heuristic rollouts
 
 
 class ActionNode:
