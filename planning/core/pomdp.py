@@ -77,6 +77,16 @@ def obs_log_likelihood(domain: POMDP, obs: Observation, next_state: State, actio
     return None if fn is None else fn(obs, next_state, action)
 
 
+def declares_static_latent(domain: POMDP) -> bool | None:
+    """The domain's optional ``static_latent`` declaration: True if its hidden state never changes during an
+    episode except as a known function of the actions taken (so a particle carried along a history keeps
+    its identity), False if it moves (noise, clipping), None if the domain does not say."""
+    value = getattr(domain, "static_latent", None)
+    if value is not None and not isinstance(value, bool):
+        raise TypeError(f"{domain.info.name}.static_latent must be a bool, got {value!r}")
+    return value
+
+
 def has_obs_likelihood(domain: POMDP) -> bool:
     """True when the domain supplies ``obs_log_likelihood`` (continuous observations)."""
     return callable(getattr(domain, "obs_log_likelihood", None))

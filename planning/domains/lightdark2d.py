@@ -51,6 +51,11 @@ def _clip(v: float) -> float:
 class LightDark2D:
     """The two-wall light-dark navigation task; see the module task sheet."""
 
+    static_latent = False
+    """The hidden position moves: every move adds N(0, 0.05^2) noise and clips at the box walls, so the
+    belief changes through the dynamics (16 moves right put every particle at x = 10) as well as through
+    observations."""
+
     def __init__(
         self,
         initial_mean: tuple[float, float] = (2.0, 5.0),

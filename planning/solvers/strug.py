@@ -8,11 +8,12 @@ Each decision (Algorithm 2):
    reward is the domain reward plus beta * (TRU(b) - TRU(b')), TRU taken from the cached S (eq. 8) with the
    M root particles weighted by prior times the likelihood of each node's observation history.
 
-Stated limits (as in the paper): the uncertain (latent) parameters must be static during an episode, since
-the root particles are carried along histories by their own transitions; and information-gathering
-actions must be reversible, since S is computed once at the root. STRUG checks that the domain offers the
-``obs_log_likelihood`` the root-particle weighting needs; a domain that declares ``static_latent = False``
-is rejected.
+Stated limits (as in the paper): eq. 8 needs the uncertain (latent) parameters static during an episode,
+since the root particles are carried along histories by their own transitions and only reweighted; and
+information-gathering actions must be reversible, since S is computed once at the root. Where a domain
+declares ``static_latent = False`` (its state moves, and belief changes through the dynamics too),
+``tru_estimator='auto'`` uses eq. 7 instead: S rebuilt on each node's own particles (``NodeTRUBonus``).
+STRUG checks that the domain offers the ``obs_log_likelihood`` the particle weighting needs.
 """
 from __future__ import annotations
 
@@ -23,10 +24,10 @@ from typing import ClassVar
 
 from planning.core.belief import ParticleBelief
 from planning.core.belief_reward import sample_root_particles
-from planning.core.pomdp import POMDP, has_obs_likelihood
+from planning.core.pomdp import POMDP, declares_static_latent, has_obs_likelihood
 from planning.solvers.determinize import DeterminizedPlannerConfig, determinized_plan
 from planning.solvers.pomcpow import POMCPOW, POMCPOWConfig
-from planning.solvers.tru import TRUBonus, compatibility_matrix, task_relevant_uncertainty
+from planning.solvers.tru import NodeTRUBonus, TRUBonus, compatibility_matrix, task_relevant_uncertainty
 
 
 @dataclass(frozen=True)
@@ -54,10 +55,18 @@ class STRUGConfig(POMCPOWConfig):
     tru_mean_over_plans: bool = True
     """Divide eq. 6's sum over the M plans by M (the bonus weight becomes beta / M), so that beta means the
     same whatever M is; False keeps eq. 6's plain sum, whose bonus grows linearly with M."""
-    tru_unbiased: bool = False
-    """Correct TRU for the number of effective root particles (see task_relevant_uncertainty)."""
+    tru_unbiased: bool | None = None
+    """Correct TRU for the number of effective particles (see task_relevant_uncertainty), so a split that
+    carries no task information earns no bonus on average; None: on under the node estimator, off under
+    the root one (the setting of the Table I runs so far)."""
     min_ess_fraction: float = 0.0
     """Temper observation likelihoods so this fraction of the M root particles stays effective (0: exact)."""
+    tru_estimator: str = "auto"
+    """``root``: eq. 8, the root's S over reweighted root particles (static latent only); ``node``: eq. 7,
+    S rebuilt on each node's carried particles (needs the domain's heuristic_plan); ``auto``: ``node``
+    where the domain declares ``static_latent = False``, else ``root``."""
+    node_plans: int = 4
+    """Plans sampled per node matrix under ``tru_estimator=node`` (S is node_plans x M)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -71,6 +80,10 @@ class STRUGConfig(POMCPOWConfig):
             raise ValueError(f"strug.min_ess_fraction must be in [0, 1], got {self.min_ess_fraction}")
         if self.plan_horizon is not None and self.plan_horizon < 1:
             raise ValueError(f"strug.plan_horizon must be >= 1, got {self.plan_horizon}")
+        if self.tru_estimator not in ("auto", "root", "node"):
+            raise ValueError(f"strug.tru_estimator={self.tru_estimator!r}, expected auto, root or node")
+        if self.node_plans < 1:
+            raise ValueError(f"strug.node_plans must be >= 1, got {self.node_plans}")
 
 
 class STRUG:
@@ -79,8 +92,13 @@ class STRUG:
     def __init__(self, domain: POMDP, config: STRUGConfig = STRUGConfig()) -> None:
         if not has_obs_likelihood(domain):
             raise ValueError(f"strug needs {domain.info.name}.obs_log_likelihood to weight root particles")
-        if getattr(domain, "static_latent", True) is False:
-            raise ValueError(f"strug assumes static latent parameters; {domain.info.name} declares otherwise")
+        static = declares_static_latent(domain)
+        self.node_tru = config.tru_estimator == "node" or (config.tru_estimator == "auto" and static is False)
+        if config.tru_estimator == "root" and static is False:
+            raise ValueError(f"strug.tru_estimator=root (eq. 8) assumes static latent parameters; "
+                             f"{domain.info.name} declares static_latent = False: use node or auto")
+        if self.node_tru and not callable(getattr(domain, "heuristic_plan", None)):
+            raise ValueError(f"strug.tru_estimator=node plans at every node: {domain.info.name} has no heuristic_plan")
         self.domain = domain
         self.config = config
         self.search = POMCPOW(domain, config)
@@ -99,20 +117,34 @@ class STRUG:
         S = compatibility_matrix(self.domain, plans, root.states, cfg.rollouts, rng)
         bonus_weight = cfg.beta / len(plans) if cfg.tru_mean_over_plans else cfg.beta
         t2 = time.perf_counter()
-        bonus = TRUBonus(
-            self.domain,
-            beta=bonus_weight,
-            observation_samples=cfg.observation_samples,
-            min_ess_fraction=cfg.min_ess_fraction,
-            S=S,
-            root=root,
-            unbiased=cfg.tru_unbiased,
-        )
+        if self.node_tru:
+            bonus = NodeTRUBonus(
+                self.domain,
+                beta=cfg.beta / min(cfg.node_plans, len(root.states)) if cfg.tru_mean_over_plans else cfg.beta,
+                observation_samples=cfg.observation_samples,
+                min_ess_fraction=cfg.min_ess_fraction,
+                root=root,
+                plan_indices=tuple(int(i) for i in rng.permutation(len(root.states))[: cfg.node_plans]),
+                horizon=horizon,
+                rng=rng,
+                unbiased=cfg.tru_unbiased is not False,
+            )
+        else:
+            bonus = TRUBonus(
+                self.domain,
+                beta=bonus_weight,
+                observation_samples=cfg.observation_samples,
+                min_ess_fraction=cfg.min_ess_fraction,
+                S=S,
+                root=root,
+                unbiased=bool(cfg.tru_unbiased),
+            )
         action, info = self.search.search(belief, rng, bonus)
         t3 = time.perf_counter()
         info.update(
             S=S,
             root_tru=task_relevant_uncertainty(S, root.weights),
+            tru_estimator="node" if self.node_tru else "root",
             plans=plans,
             seconds_per_particle_planning=t1 - t0,
             seconds_matrix=t2 - t1,

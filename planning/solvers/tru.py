@@ -66,3 +66,48 @@ class TRUBonus(UncertaintyReduction):
 
     def uncertainty(self, b: RootParticles) -> float:
         return task_relevant_uncertainty(self.S, b.weights, self.unbiased)
+
+
+def node_compatibility_matrix(domain: POMDP, states, plan_indices, horizon: int, rng) -> np.ndarray:
+    """S at a tree node, from the node's own particles (eq. 7's S_b' rather than the root's S_b0).
+
+    The particles ``plan_indices`` get the domain's ``heuristic_plan`` from their *current* state (so a
+    belief collapsed by the dynamics plans alike), each executed once from every particle. Returns
+    (len(plan_indices), len(states)). Eq. 6 sums over plans without weights, so a fixed subset of the M
+    plan particles, the same at every node, estimates its mean over plans (``tru_mean_over_plans``) at
+    len(plan_indices) * M plan executions instead of M^2 -- and, being the same subset at b and b', keeps
+    the difference TRU(b) - TRU(b') free of the subset's own sampling noise.
+    """
+    plans = [domain.heuristic_plan(states[i], horizon) for i in plan_indices]
+    S = np.empty((len(plans), len(states)))
+    for i, plan in enumerate(plans):
+        for j, state in enumerate(states):
+            S[i, j] = execute_plan(domain, plan, state, rng)
+    return S
+
+
+@dataclass
+class NodeTRUBonus(UncertaintyReduction):
+    """beta * (TRU(b) - TRU(b')) with TRU recomputed on each node's own particles (eq. 7).
+
+    Eq. 8 reweights the root particles and reuses the root's S, which assumes the latent state is static.
+    Where it moves, belief changes through the dynamics as well (moves that clip at a wall put every
+    particle at the wall, with no observation at all): only a matrix built on the node's carried
+    particles, at their current states, sees that. ``uncertainty`` here rebuilds it for every belief it
+    is asked about, so the bonus of (b, b') compares like with like.
+    """
+
+    root: RootParticles = None  # type: ignore[assignment]
+    plan_indices: tuple = ()
+    """Which of the M carried particles plan at every node (chosen once per decision)."""
+    horizon: int = 40
+    rng: object = None
+    """Draws for the plan executions (the decision's generator)."""
+    unbiased: bool = True
+
+    def root_particles(self, belief, rng) -> RootParticles:
+        return self.root
+
+    def uncertainty(self, b: RootParticles) -> float:
+        S = node_compatibility_matrix(self.domain, b.states, self.plan_indices, self.horizon, self.rng)
+        return task_relevant_uncertainty(S, b.weights, self.unbiased)

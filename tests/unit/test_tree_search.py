@@ -106,11 +106,15 @@ def test_strug_opens_the_safe_door_when_certain():
     assert action == ("open_right",) and info["root_tru"] == pytest.approx(0.0, abs=1e-9)
 
 
-def test_strug_rejects_a_domain_declaring_moving_latent_parameters():
+def test_strug_uses_eq7_on_a_domain_declaring_moving_latent_parameters():
     tiger = make_domain("tiger")
     tiger.static_latent = False
     with pytest.raises(ValueError, match="static latent"):
-        make_solver("strug", tiger)
+        make_solver("strug", tiger, tru_estimator="root")  # eq. 8 needs a static latent
+    assert make_solver("strug", tiger).node_tru
+    assert not make_solver("strug", make_domain("tiger")).node_tru
+    assert not make_solver("strug", make_domain("lightdark1d")).node_tru
+    assert make_solver("strug", make_domain("lightdark2d")).node_tru  # its position moves (noise, clipping)
 
 
 def test_saturated_observation_widening_does_not_count_picks_as_generations():
@@ -196,3 +200,11 @@ def test_default_ucb_constant_is_the_maximum_reward_as_in_the_paper(domain_name,
 
     assert constant(make_solver(solver, domain)) == domain.info.reward_range[1] == 10.0
     assert constant(make_solver(solver, domain, ucb_c=3.0)) == 3.0
+
+
+def test_strug_plans_on_lightdark2d_with_node_tru():
+    domain = make_domain("lightdark2d")
+    rng = np.random.default_rng(0)
+    belief = ParticleBelief.from_sampler(domain.sample_initial_state, 100, rng)
+    action, info = make_solver("strug", domain, num_sims=60, rollout="belief_heuristic").plan(belief, rng)
+    assert info["tru_estimator"] == "node" and info["simulations"] == 60 and info["root_tru"] > 0.0

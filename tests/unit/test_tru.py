@@ -10,7 +10,7 @@ from planning.domains import make_domain
 from planning.domains.tiger import LEFT, RIGHT
 from planning.solvers.determinize import determinized_plan
 from planning.solvers.entropy_bonus import EntropyBonus
-from planning.solvers.tru import TRUBonus, compatibility_matrix, task_relevant_uncertainty
+from planning.solvers.tru import NodeTRUBonus, TRUBonus, compatibility_matrix, task_relevant_uncertainty
 
 
 def tiger_matrix(states, rng):
@@ -95,3 +95,46 @@ def test_generic_determinized_planner_finds_the_treasure_without_a_heuristic():
         state, _, r, done = domain.step(state, a, np.random.default_rng(0))
         total += r
     assert total == 10.0
+
+
+def _carried(states):
+    return RootParticles(tuple(states), np.zeros(len(states)))
+
+
+def _node_bonus(domain, root, rng, beta=0.25):
+    return NodeTRUBonus(domain, beta=beta, root=root, plan_indices=tuple(int(i) for i in rng.permutation(20)[:4]),
+                        horizon=40, rng=rng, unbiased=True)
+
+
+def test_eq7_sees_a_collapse_through_the_dynamics_that_eq8_misses():
+    """Regression (issue 20, item 3): clipping at lightdark2d's left wall localizes x with no observation
+    ("none" everywhere): eq. 8's reweighting sees nothing, TRU on the node's own particles drops to 0."""
+    rng = np.random.default_rng(0)
+    domain = make_domain("lightdark2d")
+    root = _carried([(x, 5.0, False) for x in np.linspace(0.1, 0.9, 20)])
+    plans = [domain.heuristic_plan(s, 40) for s in root.states]
+    eq8 = TRUBonus(domain, beta=1 / 20, S=compatibility_matrix(domain, plans, root.states, 5, rng), root=root)
+    assert eq8.expected(eq8.root_belief(None, rng), ("left", 1.0), rng) == 0.0
+    eq7 = _node_bonus(domain, root, rng)
+    b = eq7.root_belief(None, rng)
+    assert b[1] > 0.0
+    assert eq7.expected(b, ("left", 1.0), rng) == pytest.approx(b[1] * 0.25)  # all of it: TRU(b') = 0
+
+
+def test_eq7_pays_little_for_a_split_that_carries_no_task_information():
+    """Issue 20, item 3: top-wall readings split the particles by y only; with the effective-particle
+    correction the bonus is small next to that of a task-relevant collapse (eq. 8 paid 6.6 vs 0 here)."""
+    rng = np.random.default_rng(1)
+    domain = make_domain("lightdark2d")
+    at_top = _carried([(x, 9.97 + 0.0015 * i, False) for i, x in enumerate(np.linspace(1.0, 3.0, 20))])
+    at_left = _carried([(x, 5.0, False) for x in np.linspace(0.1, 0.9, 20)])
+
+    def mean_bonus(root, action):
+        values = []
+        for _ in range(10):
+            bonus = _node_bonus(domain, root, rng)
+            values.append(bonus.expected(bonus.root_belief(None, rng), action, rng))
+        return float(np.mean(values))
+
+    irrelevant, relevant = mean_bonus(at_top, ("up", 0.0)), mean_bonus(at_left, ("left", 1.0))
+    assert relevant > 10.0 and abs(irrelevant) < 0.15 * relevant
