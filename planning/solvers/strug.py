@@ -62,9 +62,10 @@ class STRUGConfig(POMCPOWConfig):
     min_ess_fraction: float = 0.0
     """Temper observation likelihoods so this fraction of the M root particles stays effective (0: exact)."""
     tru_estimator: str = "auto"
-    """``root``: eq. 8, the root's S over reweighted root particles (static latent only); ``node``: eq. 7,
-    S rebuilt on each node's carried particles (needs the domain's heuristic_plan); ``auto``: ``node``
-    where the domain declares ``static_latent = False``, else ``root``."""
+    """``root``: eq. 8, the root's S over reweighted root particles (exact only for a static latent; kept
+    selectable as the ablation); ``node``: eq. 7, S rebuilt on each node's carried particles (needs the
+    domain's heuristic_plan); ``auto``: ``node`` where the domain declares ``static_latent = False``,
+    else ``root``."""
     node_plans: int = 4
     """Plans sampled per node matrix under ``tru_estimator=node`` (S is node_plans x M)."""
 
@@ -94,9 +95,6 @@ class STRUG:
             raise ValueError(f"strug needs {domain.info.name}.obs_log_likelihood to weight root particles")
         static = declares_static_latent(domain)
         self.node_tru = config.tru_estimator == "node" or (config.tru_estimator == "auto" and static is False)
-        if config.tru_estimator == "root" and static is False:
-            raise ValueError(f"strug.tru_estimator=root (eq. 8) assumes static latent parameters; "
-                             f"{domain.info.name} declares static_latent = False: use node or auto")
         if self.node_tru and not callable(getattr(domain, "heuristic_plan", None)):
             raise ValueError(f"strug.tru_estimator=node plans at every node: {domain.info.name} has no heuristic_plan")
         self.domain = domain

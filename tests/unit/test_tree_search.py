@@ -109,9 +109,8 @@ def test_strug_opens_the_safe_door_when_certain():
 def test_strug_uses_eq7_on_a_domain_declaring_moving_latent_parameters():
     tiger = make_domain("tiger")
     tiger.static_latent = False
-    with pytest.raises(ValueError, match="static latent"):
-        make_solver("strug", tiger, tru_estimator="root")  # eq. 8 needs a static latent
     assert make_solver("strug", tiger).node_tru
+    assert not make_solver("strug", tiger, tru_estimator="root").node_tru  # eq. 8, as an explicit ablation
     assert not make_solver("strug", make_domain("tiger")).node_tru
     assert not make_solver("strug", make_domain("lightdark1d")).node_tru
     assert make_solver("strug", make_domain("lightdark2d")).node_tru  # its position moves (noise, clipping)
