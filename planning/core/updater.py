@@ -3,6 +3,11 @@
 Depletion (no particle explains the observation) is a handled case: the updater *reinvigorates* the
 belief, from the domain's ``reinvigorate(action, obs, n, rng)`` if it has one, else by keeping the
 propagated particles with uniform weights, and reports it in ``UpdateInfo.depleted``.
+
+The hook's contract: its states are draws from an approximate posterior given ``obs`` alone (they already
+follow the reading), so they get equal weights. Weighting them by Z(obs | s) as well would count the
+observation twice: on lightdark1d at obs = 2 it shrinks the belief's spread from the proposal's 2.1 to 1.3
+(docs/results.md, issue 20).
 """
 from __future__ import annotations
 
@@ -56,10 +61,14 @@ class ParticleFilter:
         self.weighted = has_obs_likelihood(domain) and domain.info.continuous_observations
 
     def update(self, belief: ParticleBelief, action: Action, obs: Observation, rng) -> tuple[ParticleBelief, UpdateInfo]:
-        """Condition ``belief`` on taking ``action`` and observing ``obs``."""
+        """Condition ``belief`` on taking ``action`` and observing ``obs``; one fewer step is left."""
         if self.weighted:
-            return self._weighting(belief, action, obs, rng)
-        return self._rejection(belief, action, obs, rng)
+            new, info = self._weighting(belief, action, obs, rng)
+        else:
+            new, info = self._rejection(belief, action, obs, rng)
+        if belief.steps_left is not None:  # ``new`` was built here, so setting the field mutates no input
+            new.steps_left = max(0, belief.steps_left - 1)
+        return new, info
 
     def _rejection(self, belief, action, obs, rng):
         n = self.config.n_particles

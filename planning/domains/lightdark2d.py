@@ -51,6 +51,11 @@ def _clip(v: float) -> float:
 class LightDark2D:
     """The two-wall light-dark navigation task; see the module task sheet."""
 
+    static_latent = False
+    """The hidden position moves: every move adds N(0, 0.05^2) noise and clips at the box walls, so the
+    belief changes through the dynamics (16 moves right put every particle at x = 10) as well as through
+    observations."""
+
     def __init__(
         self,
         initial_mean: tuple[float, float] = (2.0, 5.0),
@@ -149,10 +154,12 @@ class LightDark2D:
         return -0.5 * z * z + self._log_obs_norm
 
     def reinvigorate(self, action: Action, obs, n: int, rng) -> list[LightDark2DState]:
-        """``n`` states consistent with ``obs``; a proposal the particle filter then weights.
+        """``n`` states consistent with ``obs``, drawn from an approximate posterior given ``obs`` alone.
 
         A wall reading fixes that coordinate near the reading (and at the wall); a coordinate the
-        observation says nothing about is drawn uniformly over where ``obs`` allows it to be.
+        observation says nothing about is drawn uniformly over where ``obs`` allows it to be. The draws
+        already follow the reading, so the particle filter keeps them equally weighted (weighting them by
+        ``obs_log_likelihood`` again would count the observation twice).
         """
         done = action[0] == "stop"
         sigma = self.observation_noise_std

@@ -28,6 +28,7 @@ from planning.solvers.common import (
     require_heuristic,
     validate_common,
 )
+from planning.solvers.leaf_belief import belief_heuristic_rollout, next_leaf_belief, root_leaf_belief
 from planning.solvers.tree import ActionNode, BeliefNode, most_visited, select_action, tree_stats
 
 
@@ -45,11 +46,15 @@ class POMCPOWConfig:
     max_seconds: float | None = None
     """Wall-clock seconds per decision (None: only num_sims limits)."""
     ucb_c: float | None = None
-    """UCB exploration constant; None uses the domain's one-step reward range."""
+    """UCB exploration constant; None uses the domain's maximum one-step reward (the STRUG paper's c)."""
     max_depth: int = 50
-    """Deepest tree-plus-rollout depth of a simulation."""
+    """Deepest tree-plus-rollout depth of a simulation (capped by the belief's ``steps_left``)."""
     rollout: str = "random"
-    """'random' (uniform schema actions) or 'heuristic' (the domain's heuristic_plan from the rollout state)."""
+    """'random' (uniform schema actions); 'heuristic' (the domain's heuristic_plan for the rollout state,
+    i.e. as if the state were known); 'belief_heuristic' (the heuristic_plan of a state drawn from the
+    leaf's belief, executed from the rollout state: see planning.solvers.leaf_belief)."""
+    leaf_particles: int = 20
+    """Particles per node's leaf belief (``rollout='belief_heuristic'`` only)."""
     k_action: float = 4.0
     """Action widening: a node holds at most k_action * N^alpha_action actions."""
     alpha_action: float = 0.25
@@ -78,7 +83,9 @@ class POMCPOWConfig:
         validate_common(name, self.max_depth, self.ucb_c)
         if self.observation_samples < 1:
             raise ValueError(f"{name}.observation_samples must be >= 1, got {self.observation_samples}")
-        check_rollout(name, self.rollout)
+        check_rollout(name, self.rollout, ("random", "heuristic", "belief_heuristic"))
+        if self.leaf_particles < 1:
+            raise ValueError(f"{name}.leaf_particles must be >= 1, got {self.leaf_particles}")
         if self.backup not in ("mean", "max"):
             raise ValueError(f"{name}.backup={self.backup!r}, expected mean or max")
         if self.final_action not in FINAL_ACTIONS:
@@ -111,6 +118,8 @@ class POMCPOW:
         self.action_widening = (not self.schema.is_discrete) if widen is None else widen
         self.all_actions = self.schema.prefixes() if self.schema.is_discrete else None
         self.continuous_obs = domain.info.continuous_observations
+        self._depth = config.max_depth
+        self.belief_leaves = config.rollout == "belief_heuristic"
         self.loglik = getattr(domain, "obs_log_likelihood", None)
         if self.continuous_obs and self.loglik is None:
             raise ValueError(f"pomcpow needs obs_log_likelihood for continuous observations ({domain.info.name})")
@@ -125,8 +134,11 @@ class POMCPOW:
         frng = FastRandom.wrap(rng)
         t0 = time.perf_counter()
         root = BeliefNode()
+        self._depth = belief.planning_horizon(self.config.max_depth)  # never plan past the episode's end
         if belief_reward is not None:
             root.summary = belief_reward.root_belief(belief, frng)
+        if self.belief_leaves:
+            root.leaf_belief = root_leaf_belief(belief, self.config.leaf_particles, frng)
         cumulative = cumulative_weights(belief.probabilities)
         sims, deepest = 0, 0
         for _ in SearchBudget(self.config.num_sims, self.config.max_seconds).iterations():
@@ -149,7 +161,8 @@ class POMCPOW:
         path: list[tuple[BeliefNode, ActionNode, float]] = []
         depth, value = 0, 0.0
         reward_fn = self._belief_reward
-        while depth < cfg.max_depth:
+        max_depth = self._depth
+        while depth < max_depth:
             anode = select_action(self, node, rng)
             if anode.bonus is None:
                 has_summary = reward_fn is not None and node.summary is not None
@@ -160,7 +173,7 @@ class POMCPOW:
             if done:
                 break
             if new:
-                value = self._rollout(state, cfg.max_depth - depth, rng)
+                value = self._rollout(state, max_depth - depth, rng, onode)
                 break
             node = onode
         max_backup = cfg.backup == "max"
@@ -189,8 +202,11 @@ class POMCPOW:
             weight = math.exp(self.loglik(onode.obs, sp, anode.action))  # the node's own observation
             onode.push(sp, reward, done, weight)
             sp, reward, done = onode.sample_particle(rng)
-            onode.m += 1
-            anode.m_total += 1
+            # M(hao) counts only generations while widening is open: Sunberg & Kochenderfer (2018), the
+            # POMCPOW algorithm increments M(hao) inside the |C(ha)| <= k_o N(ha)^alpha_o branch and
+            # only samples o by M in the else branch (POMCPOW.jl likewise pushes to ``generated`` only
+            # there). Counting the picks too makes the pick distribution rich-get-richer instead of the
+            # frequency with which G produced each observation.
             return onode, sp, reward, done, False
         onode = anode.obs_children.get(obs)
         new = onode is None
@@ -200,6 +216,10 @@ class POMCPOW:
             # Information that arrives with the episode's end is worth nothing: no bonus on terminal steps.
             if reward_fn is not None and node.summary is not None and not done:
                 onode.summary = reward_fn.next_belief(node.summary, anode.action, obs, rng)
+            if self.belief_leaves and not done:
+                onode.leaf_belief = next_leaf_belief(
+                    self.domain, node.leaf_belief, anode.action, obs, sp, cfg.leaf_particles, rng,
+                    self.loglik if self.continuous_obs else None)
         onode.m += 1
         anode.m_total += 1
         weight = math.exp(self.loglik(obs, sp, anode.action)) if self.continuous_obs else 1.0
@@ -209,9 +229,11 @@ class POMCPOW:
         sp, reward, done = onode.sample_particle(rng)
         return onode, sp, reward, done, False
 
-    def _rollout(self, state, depth: int, rng) -> float:
+    def _rollout(self, state, depth: int, rng, leaf: BeliefNode) -> float:
         if depth <= 0:
             return 0.0
+        if self.belief_leaves:
+            return belief_heuristic_rollout(self.domain, state, leaf.leaf_belief, depth, rng)
         if self.config.rollout == "heuristic":
             return heuristic_rollout(self.domain, state, depth, rng)
         return random_rollout(self.domain, state, depth, rng, self.schema.sample)

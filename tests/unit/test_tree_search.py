@@ -106,8 +106,104 @@ def test_strug_opens_the_safe_door_when_certain():
     assert action == ("open_right",) and info["root_tru"] == pytest.approx(0.0, abs=1e-9)
 
 
-def test_strug_rejects_a_domain_declaring_moving_latent_parameters():
+def test_strug_uses_eq7_on_a_domain_declaring_moving_latent_parameters():
     tiger = make_domain("tiger")
     tiger.static_latent = False
-    with pytest.raises(ValueError, match="static latent"):
-        make_solver("strug", tiger)
+    assert make_solver("strug", tiger).node_tru
+    assert not make_solver("strug", tiger, tru_estimator="root").node_tru  # eq. 8, as an explicit ablation
+    assert not make_solver("strug", make_domain("tiger")).node_tru
+    assert not make_solver("strug", make_domain("lightdark1d")).node_tru
+    assert make_solver("strug", make_domain("lightdark2d")).node_tru  # its position moves (noise, clipping)
+
+
+def test_saturated_observation_widening_does_not_count_picks_as_generations():
+    """Regression (issue 20, item 6): M(hao) grows only while observation widening is open, as in
+    Sunberg & Kochenderfer's POMCPOW; a pick from a saturated C(ha) is not a generation."""
+    domain = TwoObservations()
+    search = POMCPOW(domain, POMCPOWConfig(num_sims=1, k_obs=1.0, alpha_obs=0.0))
+    node, anode = BeliefNode(), ActionNode(("go",))
+    rng = np.random.default_rng(0)
+    for state in (0, 1):  # widening open: |C(ha)| <= 1 * N^0, two generated children
+        search._transition(node, anode, state, rng)
+        anode.n += 1
+    assert [o.m for o in anode.obs_list] == [1, 1] and anode.m_total == 2
+    for i in range(50):  # saturated: every transition picks an existing child
+        search._transition(node, anode, i % 2, rng)
+        anode.n += 1
+    assert [o.m for o in anode.obs_list] == [1, 1] and anode.m_total == 2
+    assert sum(len(o.states) for o in anode.obs_list) == 52  # the particles were still appended
+
+
+class Wages:
+    """Reward 1 for every step worked, for ever, undiscounted: a value counts the steps a search looked ahead."""
+
+    info = DomainInfo("wages", 1.0, 3, (0.0, 1.0), True)
+    action_schema = ActionSchema((DiscreteChoice("a", ("work",)),))
+    static_latent = True
+
+    def sample_initial_state(self, rng):
+        return 0
+
+    def step(self, s, a, rng):
+        return StepResult(s, 1e-3 * rng.standard_normal(), 1.0, False)
+
+    def is_terminal(self, s):
+        return False
+
+    def obs_log_likelihood(self, obs, s, a):
+        return -0.5 * (obs / 1e-3) ** 2
+
+    def heuristic_plan(self, s, max_steps):
+        return [("work",)] * max_steps
+
+
+@pytest.mark.parametrize("solver", ["pomcp", "pomcpow"])
+@pytest.mark.parametrize("rollout", ["random", "heuristic"])
+def test_search_never_plans_past_the_steps_left_in_the_episode(solver, rollout):
+    """Regression (issue 20, item 6): with 3 steps left, tree plus rollout see exactly 3 rewards, not max_depth."""
+    planner = make_solver(solver, Wages(), num_sims=50, max_depth=50, rollout=rollout)
+    _, info = planner.plan(ParticleBelief([0], steps_left=3), np.random.default_rng(0))
+    assert info["depth_reached"] <= 3
+    assert max(info["q_values"].values()) == pytest.approx(3.0)
+    _, info = planner.plan(ParticleBelief([0]), np.random.default_rng(0))  # unknown: max_depth
+    assert max(info["q_values"].values()) == pytest.approx(50.0)
+
+
+def test_updater_and_episode_count_down_the_steps_left():
+    from planning.core.simulate import run_episode
+    from planning.core.updater import ParticleFilter, ParticleFilterConfig
+
+    domain = make_domain("lightdark1d")
+    seen = []
+
+    class Record:
+        def plan(self, belief, rng):
+            seen.append(belief.steps_left)
+            return (1,), {}
+
+    belief = ParticleBelief([(2.0, False)] * 10)
+    run_episode(domain, Record(), ParticleFilter(domain, ParticleFilterConfig(10)), belief,
+                np.random.default_rng(0), np.random.default_rng(1), max_steps=4)
+    assert seen == [4, 3, 2, 1]
+    assert belief.steps_left is None  # the caller's belief is not mutated
+
+
+@pytest.mark.parametrize("domain_name", ["tiger", "extended_tiger", "lightdark1d", "lightdark2d"])
+@pytest.mark.parametrize("solver", ["pomcp", "pomcpow", "strug"])
+def test_default_ucb_constant_is_the_maximum_reward_as_in_the_paper(domain_name, solver):
+    """Issue 20, item 6: STRUG Sec. IV-C sets c to the maximum reward (10 here), not the range (20)."""
+    domain = make_domain(domain_name)
+
+    def constant(planner):
+        return planner.search.c if solver == "strug" else planner.c
+
+    assert constant(make_solver(solver, domain)) == domain.info.reward_range[1] == 10.0
+    assert constant(make_solver(solver, domain, ucb_c=3.0)) == 3.0
+
+
+def test_strug_plans_on_lightdark2d_with_node_tru():
+    domain = make_domain("lightdark2d")
+    rng = np.random.default_rng(0)
+    belief = ParticleBelief.from_sampler(domain.sample_initial_state, 100, rng)
+    action, info = make_solver("strug", domain, num_sims=60, rollout="belief_heuristic").plan(belief, rng)
+    assert info["tru_estimator"] == "node" and info["simulations"] == 60 and info["root_tru"] > 0.0
