@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline.evaluate import episode_streams  # the evaluate stage's per-episode seeding
+from planning.core.simulate import episode_streams  # the evaluate stage's per-episode seeding
 from planning.core.belief import ParticleBelief
 from planning.core.simulate import run_episode
 from planning.core.updater import ParticleFilter, ParticleFilterConfig

@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-from pipeline.evaluate import episode_streams  # the evaluate stage's per-episode seeding
+from planning.core.simulate import episode_streams  # the evaluate stage's per-episode seeding
 from planning.core.belief import ParticleBelief
 from planning.domains import make_domain
 from planning.solvers.registry import make_solver

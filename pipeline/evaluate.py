@@ -28,20 +28,12 @@ from pipeline.config_schema import register_configs
 from pipeline.files import config_fingerprint, json_line, prepare_run_dir, write_json_atomic
 from pipeline.validate import check_at_least
 from planning.core.belief import ParticleBelief
-from planning.core.simulate import run_episode
+from planning.core.simulate import episode_streams, run_episode
 
 RESULTS_FILE = "results.json"
 CONFIG_FILE = "config.yaml"
 EPISODES_FILE = "episodes.jsonl"
-STREAMS = ("world", "agent", "initial_belief")
-
 register_configs()
-
-
-def episode_streams(seed: int, episode: int) -> dict[str, np.random.Generator]:
-    """Independent generators for episode ``episode`` of a run seeded ``seed``: world, agent, initial_belief."""
-    children = np.random.SeedSequence([seed, episode]).spawn(len(STREAMS))
-    return {name: np.random.default_rng(child) for name, child in zip(STREAMS, children)}
 
 
 def run_one_episode(experiment: Experiment, seed: int, episode: int) -> dict[str, Any]:

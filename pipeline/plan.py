@@ -54,7 +54,7 @@ _SETUP = EpisodeSetupConfig()
 class PlanSchema:
     paths: Any = MISSING
     solver: Any = MISSING
-    task: str = "open_drawer"
+    task: str = MISSING  # set by the task group (conf/task/, default open_drawer)
     episodes: int = 10
     seed: int = 0
     object_seed: int = _SETUP.object_seed

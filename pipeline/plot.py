@@ -25,7 +25,7 @@ from hydra.core.config_store import ConfigStore  # noqa: E402
 from omegaconf import MISSING, DictConfig  # noqa: E402
 
 from pipeline.builders import ConfigError, build_experiment  # noqa: E402
-from pipeline.evaluate import episode_streams  # noqa: E402
+from planning.core.simulate import episode_streams  # noqa: E402
 from pipeline.files import write_config, write_json_atomic  # noqa: E402
 from planning.analysis.uncertainty import particle_cloud, uncertainty_trace  # noqa: E402
 from planning.core.belief import ParticleBelief  # noqa: E402

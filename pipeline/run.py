@@ -38,7 +38,7 @@ MARKER = "stage_complete.json"
 @dataclasses.dataclass
 class RunSchema:
     paths: Any = MISSING
-    task: str = "open_drawer"
+    task: str = MISSING  # set by the task group (conf/task/, default open_drawer)
     planner: str = "strug"  # the plan stage's solver (a name in conf/solver/)
     device: str = "cpu"
     out_dir: str = MISSING

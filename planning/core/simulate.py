@@ -40,6 +40,17 @@ class EpisodeResult:
     beliefs: list = field(default_factory=list)
 
 
+STREAMS = ("world", "agent", "initial_belief")
+"""The independent random streams of one episode: the world's, the agent's, the initial belief's."""
+
+
+def episode_streams(seed: int, episode: int) -> dict[str, np.random.Generator]:
+    """Independent generators for episode ``episode`` of a run seeded ``seed`` (``STREAMS``): episode i
+    depends only on (seed, i), so runs and their resumes repeat it exactly."""
+    children = np.random.SeedSequence([seed, episode]).spawn(len(STREAMS))
+    return {name: np.random.default_rng(child) for name, child in zip(STREAMS, children)}
+
+
 def run_episode(
     domain: POMDP,
     planner: Planner,

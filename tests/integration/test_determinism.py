@@ -7,6 +7,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 
 import pipeline.evaluate as evaluate
+from planning.core.simulate import episode_streams
 from planning.domains import DOMAINS
 from planning.solvers.registry import SOLVERS
 
@@ -40,8 +41,8 @@ def test_episode_does_not_depend_on_other_episodes():
 
 
 def test_streams_are_independent_and_seeded():
-    a, b = evaluate.episode_streams(0, 0), evaluate.episode_streams(0, 0)
+    a, b = episode_streams(0, 0), episode_streams(0, 0)
     draws = {name: rng.random(4).tolist() for name, rng in a.items()}
     assert draws == {name: rng.random(4).tolist() for name, rng in b.items()}
     assert len({tuple(v) for v in draws.values()}) == len(draws)
-    assert evaluate.episode_streams(0, 1)["world"].random() != evaluate.episode_streams(0, 0)["world"].random()
+    assert episode_streams(0, 1)["world"].random() != episode_streams(0, 0)["world"].random()
