@@ -54,14 +54,19 @@ def run(cfg) -> dict:
                                   cfg.check_labels)
     results |= {"checkpoint": str(cfg.checkpoint), "dataset": str(cfg.dataset)}
     write_json_atomic(out_dir / "metrics.json", results, indent=1)
-    pp = " ".join(f"{p}: {v['top5_success']:.3f}/{v['random_success']:.3f}"
-                  for p, v in results["per_primitive"].items())
-    print(f"top5_success={results['top5_success']:.3f} random_success={results['random_success']:.3f} "
-          f"random_pixel_success={results['random_pixel_success']:.3f} (per primitive top5/random {pp}; "
-          f"mean {results['per_primitive_mean']['top5_success']:.3f}/"
-          f"{results['per_primitive_mean']['random_success']:.3f}); pr_auc={results['pr_auc']:.3f}; "
-          f"label_agreement={results['label_agreement']:.3f}; wrote {out_dir / 'metrics.json'}")
+    r = _rate
+    pp = " ".join(f"{p}: {r(v['top5_success'])}/{r(v['random_success'])}" for p, v in results["per_primitive"].items())
+    mean = results["per_primitive_mean"]
+    print(f"top5_success={r(results['top5_success'])} random_success={r(results['random_success'])} "
+          f"random_pixel_success={r(results['random_pixel_success'])} (per primitive top5/random {pp}; "
+          f"mean {r(mean['top5_success'])}/{r(mean['random_success'])}); pr_auc={r(results['pr_auc'])}; "
+          f"label_agreement={r(results['label_agreement'])}; wrote {out_dir / 'metrics.json'}")
     return results
+
+
+def _rate(value: float | None) -> str:
+    """A metric for the summary line: 3 decimals, or "n/a" where it is undefined (null in metrics.json)."""
+    return "n/a" if value is None else f"{value:.3f}"
 
 
 main = stage_main("eval_affordance", run)

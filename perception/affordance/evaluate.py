@@ -96,9 +96,9 @@ def top_pairs(heat: np.ndarray, on_object: np.ndarray, k: int) -> np.ndarray:
     return cand[np.argsort(-heat[:, on_object].reshape(-1), kind="stable")[:k]]
 
 
-def _ratio(top: float, rand: float) -> float | None:
-    """top / random; None (JSON null) when random never succeeded."""
-    return float(top / rand) if rand > 0 else None
+def _ratio(top: float | None, rand: float | None) -> float | None:
+    """top / random; None (JSON null) when random never succeeded or either rate is undefined."""
+    return float(top / rand) if top is not None and rand else None
 
 
 def evaluate_affordance(model: ActionabilityUNet, dataset_dir: str | Path, out_dir: Path, rng: np.random.Generator,

@@ -14,7 +14,7 @@ def test_pr_auc_exact_values():
     assert pr_auc(np.array([0.9, 0.8, 0.1]), np.array([1, 1, 0])) == pytest.approx(1.0)
     # ranks: pos at 1 and 3 -> precision 1 and 2/3
     assert pr_auc(np.array([0.9, 0.8, 0.1]), np.array([1, 0, 1])) == pytest.approx((1 + 2 / 3) / 2)
-    assert np.isnan(pr_auc(np.array([0.5]), np.array([0])))
+    assert pr_auc(np.array([0.5]), np.array([0])) is None  # undefined: JSON null, never NaN
 
 
 def test_pull_directions():
