@@ -222,6 +222,11 @@ def generate_object(config: GeneratorConfig, seed: int, out_dir: str | Path, nam
     try:
         write_layout(layout, tmp, name, {"generator": {"config": dataclasses.asdict(config), "seed": seed}})
         os.replace(tmp, final)
+    except OSError:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if not final.is_dir():
+            raise
+        # Another process (a parallel sweep job) renamed its identical copy into place first: use that one.
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise

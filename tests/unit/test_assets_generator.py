@@ -58,3 +58,25 @@ def test_existing_object_is_reused_and_no_temp_left(tmp_path):
     assert generate_object(GeneratorConfig(family="drawers"), 1, tmp_path) == first
     assert (first / "mobility.urdf").stat().st_mtime_ns == mtime
     assert [p.name for p in tmp_path.iterdir()] == [first.name]
+
+
+def test_a_parallel_job_that_renames_its_copy_first_wins_without_an_error(tmp_path, monkeypatch):
+    """Regression: two sweep jobs generating one object both found no folder, and the second's rename onto
+    the first's finished folder raised "Directory not empty", killing that job."""
+    import perception.assets.generator as generator
+
+    other = tmp_path / "other"
+    expected = _files(generate_object(GeneratorConfig(family="drawers"), 3, other))
+    real_write = generator.write_layout
+
+    def write_while_another_job_finishes(lay, folder, name, meta=None):
+        real_write(lay, folder, name, meta)
+        if not (tmp_path / name).exists():  # the other job finishes in between (its write is the plain one)
+            monkeypatch.setattr(generator, "write_layout", real_write)
+            generate_object(GeneratorConfig(family="drawers"), 3, tmp_path)
+
+    monkeypatch.setattr(generator, "write_layout", write_while_another_job_finishes)
+    monkeypatch.setattr(generator.os, "getpid", lambda pid=iter(range(10**6)): next(pid))  # distinct temp names
+    final = generate_object(GeneratorConfig(family="drawers"), 3, tmp_path)
+    assert _files(final) == expected
+    assert [p.name for p in tmp_path.iterdir() if p.name != "other"] == [final.name]  # no temp folder left
