@@ -9,11 +9,16 @@ import json
 from typing import Any
 
 
+def is_count_at_least(value: Any, minimum: int) -> bool:
+    """Whether ``value`` is an integer >= ``minimum`` (a bool is not a count)."""
+    return not isinstance(value, bool) and isinstance(value, int) and value >= minimum
+
+
 def check_at_least(config: Any, minimum: int, *names: str) -> None:
     """Each field ``names`` of ``config`` must be an integer >= ``minimum`` (a bool is not a count)."""
     for name in names:
         value = getattr(config, name)
-        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        if not is_count_at_least(value, minimum):
             raise ValueError(f"{type(config).__name__}.{name}={value!r} must be an integer >= {minimum}")
 
 
@@ -22,6 +27,13 @@ def check_positive(config: Any, *names: str) -> None:
     for name in names:
         if not getattr(config, name) > 0:
             raise ValueError(f"{type(config).__name__}.{name}={getattr(config, name)} must be > 0")
+
+
+def check_non_negative(config: Any, *names: str) -> None:
+    """Each field ``names`` of ``config`` must be a number >= 0."""
+    for name in names:
+        if getattr(config, name) < 0:
+            raise ValueError(f"{type(config).__name__}.{name}={getattr(config, name)} must be >= 0")
 
 
 def check_unit_interval(config: Any, *names: str) -> None:

@@ -98,7 +98,7 @@ def resolve_checkpoint(path: str | Path, kind: str, key: str = "checkpoint") -> 
     kind: "detector" or "affordance" (the error names it and the command that trains one); key: the
     setting ``path`` came from, as the user wrote it.
     """
-    from perception.detector.checkpoint import latest_checkpoint
+    from perception.checkpoint_io import latest_checkpoint
 
     p = Path(path)
     if p.is_file():

@@ -9,6 +9,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Optional
 
+from perception.config_checks import is_count_at_least
+
 
 class ConfigError(ValueError):
     """A stage config is invalid; the message names the field (``solver.num_sims``) and what was expected."""
@@ -16,7 +18,7 @@ class ConfigError(ValueError):
 
 def check_at_least(value: Any, key: str, minimum: int) -> int:
     """``value`` of setting ``key`` as an int, if it is an integer >= ``minimum`` (a bool is not a count)."""
-    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+    if not is_count_at_least(value, minimum):
         raise ConfigError(f"{key}={value}: must be an integer >= {minimum}")
     return value
 
@@ -25,7 +27,7 @@ def shards_to_run(shard: Optional[int], num_shards: int) -> list[int]:
     """The shard indices a job runs: every one for ``shard=None``, else ``[shard]`` if 0 <= shard < num_shards."""
     if shard is None:
         return list(range(num_shards))
-    if isinstance(shard, bool) or not isinstance(shard, int) or not 0 <= shard < num_shards:
+    if not is_count_at_least(shard, 0) or shard >= num_shards:
         raise ConfigError(f"shard={shard}: must be in 0..{num_shards - 1} (num_shards={num_shards}), or null "
                           "for every shard")
     return [shard]

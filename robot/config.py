@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from perception.config_checks import check_non_negative, check_positive
 from planning.core.pomdp import validate_horizon
 from robot.tasks import TASKS
 
@@ -99,14 +100,11 @@ class ManipulationConfig:
             raise ValueError(f"ManipulationConfig.task={self.task!r}, expected one of {tuple(TASKS)}")
         if self.backend not in BACKENDS:
             raise ValueError(f"ManipulationConfig.backend={self.backend!r}, expected one of {BACKENDS}")
-        for name in ("pull_distance", "pull_force", "open_force", "open_stiffness", "base_mass", "base_limit",
-                     "keypoint_noise"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"ManipulationConfig.{name}={getattr(self, name)} must be > 0")
-        for name in ("open_damping", "open_rotational_stiffness", "open_rotational_damping", "open_torque",
-                     "hold_force", "joint_friction", "hold_gravity_factor", "part_density", "part_thickness"):
-            if getattr(self, name) < 0:
-                raise ValueError(f"ManipulationConfig.{name}={getattr(self, name)} must be >= 0")
+        check_positive(self, "pull_distance", "pull_force", "open_force", "open_stiffness", "base_mass", "base_limit",
+                       "keypoint_noise")
+        check_non_negative(self, "open_damping", "open_rotational_stiffness", "open_rotational_damping",
+                           "open_torque", "hold_force", "joint_friction", "hold_gravity_factor", "part_density",
+                           "part_thickness")
         if not 0 < self.open_fraction <= 1:
             raise ValueError(f"ManipulationConfig.open_fraction={self.open_fraction} must be in (0, 1]")
         validate_horizon(self.task, self.discount, self.max_steps)

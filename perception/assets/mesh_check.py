@@ -2,9 +2,9 @@
 
 Why: SAPIEN accepts a broken OBJ with one log line: garbage text cooks no convex hull (the link silently
 has no collision) and an empty file fails only at the first render. The check classifies the OBJ's lines
-and characters with numpy instead of parsing the mesh (0.1 s for the largest real object, 9 MB of OBJ, which
-takes 0.9 s to build into a physics-only world); it does not check that face indices are in range. Results
-are cached per file version (path, size, modification time): the same files are loaded again and again.
+and characters with numpy instead of parsing the mesh, a small cost beside building the world (docs/results.md);
+it does not check that face indices are in range. Results are cached per file version (path, size,
+modification time): the same files are loaded again and again.
 """
 from __future__ import annotations
 

@@ -4,9 +4,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-# checkpoint_path, latest_checkpoint and save_atomic are re-exported: stages and tests import them from here.
-from perception.checkpoint_io import (CheckpointError, checkpoint_path, latest_checkpoint,  # noqa: F401
-                                      read_checkpoint, save_atomic)
+from perception.checkpoint_io import CheckpointError, read_checkpoint
 from perception.detector.config import DetectorConfig
 from perception.detector.model import PartDetector
 

@@ -35,7 +35,7 @@ def one_torch_thread():
 @pytest.fixture(scope="module")
 def checkpoint(tmp_path_factory, renderer) -> Path:
     """A randomly initialised slim detector, saved the way training saves one."""
-    from perception.detector.checkpoint import save_atomic
+    from perception.checkpoint_io import save_atomic
     from perception.detector.model import PartDetector
 
     with torch.random.fork_rng():
@@ -116,7 +116,7 @@ def test_missing_checkpoint_and_wrong_camera_size_are_clear_errors(checkpoint, t
 
 def test_camera_other_than_the_training_camera_is_refused(checkpoint, tmp_path):
     from perception.belief.config import BeliefError
-    from perception.detector.checkpoint import save_atomic
+    from perception.checkpoint_io import save_atomic
     from pipeline import belief as stage
 
     ckpt = torch.load(checkpoint, weights_only=True) | {"camera": {"fovy_deg": 60.0, "width": 64, "height": 64}}
@@ -165,7 +165,7 @@ def test_plan_stage_builder_keeps_the_camera_where_it_was(checkpoint, tmp_path):
     assert belief.meta["source"] == "detector"
     # A detector trained through the 40 degree camera views the object through such a camera (placed at the
     # execution camera's pose), and leaves the execution camera as it was.
-    from perception.detector.checkpoint import save_atomic
+    from perception.checkpoint_io import save_atomic
 
     zoomed = save_atomic(torch.load(checkpoint, weights_only=True) | {"camera": {"fovy_deg": 40.0, "width": 64, "height": 64}},
                          tmp_path / "fov40" / "checkpoints" / "step_0000000.pt")

@@ -102,7 +102,8 @@ def test_link_boundary_marks_pixels_next_to_another_link():
 def test_checkpoint_without_the_added_fields_loads_as_it_was_trained(tmp_path):
     import dataclasses
 
-    from perception.detector.checkpoint import load_detector, save_atomic
+    from perception.checkpoint_io import save_atomic
+    from perception.detector.checkpoint import load_detector
     from perception.detector.config import DetectorConfig
     from perception.detector.model import PartDetector
 
