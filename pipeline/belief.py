@@ -45,7 +45,7 @@ def build_one(cfg, source, k: int, out_dir: Path) -> dict:
 
     object_seed = int(cfg.object.seed) + k
     start = time.perf_counter()
-    world, camera = observed_world(cfg, object_seed)
+    world, camera = observed_world(cfg, k)
     world_seconds = time.perf_counter() - start
     obs, particle_rng = source.observe(world, camera, object_rng(cfg.seed, object_seed), keep_current=False)
     obs.seconds = {"world": world_seconds, **obs.seconds}

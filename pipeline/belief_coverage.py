@@ -51,7 +51,7 @@ def _object_record(cfg, source, object_seed: int, fractions: list[float], covera
     from perception.belief.observe import true_joints
 
     start = time.perf_counter()
-    world, camera = observed_world(cfg, object_seed)
+    world, camera = observed_world(cfg, object_seed - int(cfg.object.seed))
     world_seconds = time.perf_counter() - start
     try:
         obs, particle_rng = source.observe(world, camera, object_rng(cfg.seed, object_seed), keep_current=False)

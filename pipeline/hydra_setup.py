@@ -20,8 +20,9 @@ def stage_main(config_name: str, run: Callable[[Any], Any]) -> Callable[[], Any]
 
 
 def register_resolvers() -> None:
-    """Register ``${repo_root:}``, ``${basename:path}`` (a path's last part, "none" if empty; a list of
-    paths gives their last parts joined by "+") and ``${dirname:path}`` (its parent); idempotent."""
+    """Register ``${repo_root:}``, ``${basename:path[,fallback...]}`` (a path's last part, the first
+    non-empty fallback's where it is empty, else "none"; a list of paths gives their last parts joined by
+    "+") and ``${dirname:path}`` (its parent); idempotent."""
     if not OmegaConf.has_resolver("repo_root"):
         OmegaConf.register_new_resolver("repo_root", lambda: str(REPO_ROOT))
     if not OmegaConf.has_resolver("basename"):
@@ -30,7 +31,9 @@ def register_resolvers() -> None:
         OmegaConf.register_new_resolver("dirname", lambda p: str(Path(str(p)).parent))
 
 
-def _basename(p) -> str:
+def _basename(p, *fallbacks) -> str:
+    if not p and fallbacks:
+        return _basename(*fallbacks)
     if isinstance(p, (list, tuple)) or OmegaConf.is_list(p):
         return "+".join(_basename(q) for q in p) if len(p) else "none"
     return Path(str(p)).name if p else "none"

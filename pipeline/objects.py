@@ -1,4 +1,5 @@
-"""The configured object seen by the detector: what the belief stage and the coverage study share.
+"""The configured objects (the ``object`` group: generated, or real folders at real-world size), and the
+object seen by the detector: what the stages share.
 
 ``cfg`` is a composed ``BeliefStageSchema`` (or one extending it): the ``object`` group, ``scene``,
 ``camera``, ``detector``, ``seed``, ``objects_dir``, ``device``, ``num_threads``.
@@ -21,15 +22,68 @@ def camera_config(cfg) -> CameraConfig:
     return dataclass_with_tuples(CameraConfig, OmegaConf.to_container(cfg.camera, resolve=True))
 
 
+def real_size_config(obj) -> "RealSizeConfig":
+    """The ``RealSizeConfig`` of an ``object`` group (a DictConfig or its container)."""
+    from perception.assets.real_size import RealSizeConfig
+
+    try:
+        return RealSizeConfig(obj.get("height"), obj.get("scale"), float(obj.get("mass", 6.5)),
+                              bool(obj.get("on_floor", True)))
+    except ValueError as err:
+        raise ConfigError(f"object: {err}") from None
+
+
+def real_sources(obj) -> list[Path]:
+    """The original real folders of an ``object`` group: ``path`` (one folder) or every subfolder of ``root``
+    holding a mobility.urdf (name order), only ``ids`` when given; ``ConfigError`` names the field."""
+    path, root, ids = obj.get("path"), obj.get("root"), obj.get("ids")
+    if bool(path) == bool(root):
+        raise ConfigError(f"object.path={path}, object.root={root}: give exactly one (a PartNet-Mobility folder, "
+                          "or a folder of them)")
+    if path:
+        if ids:
+            raise ConfigError(f"object.ids={list(ids)}: only with object.root (object.path is one folder)")
+        return [partnet_folder(path)]
+    if not Path(root).is_dir():
+        raise ConfigError(f"object.root={root}: no such folder (set STRUG_ASSETS or object.root)")
+    if ids:
+        return [partnet_folder(str(Path(root) / str(i)), f"object.ids ({i} under object.root={root})") for i in ids]
+    found = sorted(p.resolve() for p in Path(root).iterdir() if (p / "mobility.urdf").is_file())
+    if not found:
+        raise ConfigError(f"object.root={root}: no subfolder holds a mobility.urdf")
+    return found
+
+
+def check_object_group(cfg) -> None:
+    """``object.source`` and, for real objects, the folders and the size settings."""
+    if cfg.object.source == "partnet_mobility":
+        real_sources(cfg.object)
+        real_size_config(cfg.object)
+    elif cfg.object.source != "generated":
+        raise ConfigError(f"object.source={cfg.object.source!r}: expected 'generated' or 'partnet_mobility'")
+
+
+def real_folders(obj, objects_dir) -> list[Path]:
+    """The real-size copies (``perception.assets.real_size``) of the group's real folders, under ``objects_dir``."""
+    from perception.assets.real_size import prepare_real_object
+
+    size = real_size_config(obj)
+    return [prepare_real_object(folder, objects_dir, size) for folder in real_sources(obj)]
+
+
+def object_count(cfg) -> int:
+    """How many objects a stage runs over: ``num_objects`` generated ones, or every real folder of the group."""
+    if cfg.object.source == "partnet_mobility":
+        return len(real_sources(cfg.object))
+    return int(cfg.num_objects)
+
+
 def check_observed_objects(cfg) -> tuple[Path, DetectorBeliefConfig]:
     """Check the settings of the observed objects before any work (``num_objects``, ``num_threads``, the
     object, ``detector.*`` and its checkpoint); returns (the checkpoint file, the detector belief config)."""
     check_at_least(cfg.num_objects, "num_objects", 1)
     check_at_least(cfg.num_threads, "num_threads", 1)
-    if cfg.object.source == "partnet_mobility":
-        partnet_folder(cfg.object.path)
-    elif cfg.object.source != "generated":
-        raise ConfigError(f"object.source={cfg.object.source!r}: expected 'generated' or 'partnet_mobility'")
+    check_object_group(cfg)
     config = detector_belief_config(cfg.detector)
     camera_config(cfg)
     if not cfg.detector.checkpoint:
@@ -50,26 +104,30 @@ def detector_source(cfg, checkpoint: Path, config: DetectorBeliefConfig):
     return source
 
 
-def object_folder(cfg, object_seed: int) -> Path:
-    """The object's PartNet-Mobility folder: generated for ``object_seed`` under ``objects_dir``, or the given one."""
+def object_folder(cfg, index: int) -> Path:
+    """Object ``index``'s PartNet-Mobility folder: generated for seed ``object.seed + index`` under
+    ``objects_dir``, or the real-size copy of the group's real folder ``index`` (cycling)."""
     from perception.assets.generator import generate_object
     from perception.assets.layout import GeneratorConfig
 
     obj = OmegaConf.to_container(cfg.object, resolve=True)
     if obj["source"] == "generated":
-        return generate_object(dataclass_with_tuples(GeneratorConfig, obj["generator"]), object_seed, cfg.objects_dir)
-    if obj["source"] != "partnet_mobility":
-        raise ConfigError(f"object.source={obj['source']!r}: expected 'generated' or 'partnet_mobility'")
-    return partnet_folder(obj["path"])
+        return generate_object(dataclass_with_tuples(GeneratorConfig, obj["generator"]), int(obj["seed"]) + index,
+                               cfg.objects_dir)
+    check_object_group(cfg)
+    sources = real_sources(obj)
+    from perception.assets.real_size import prepare_real_object
+
+    return prepare_real_object(sources[index % len(sources)], cfg.objects_dir, real_size_config(obj))
 
 
-def observed_world(cfg, object_seed: int):
-    """(world, head camera) of the object of ``object_seed`` (or the configured real folder)."""
+def observed_world(cfg, index: int):
+    """(world, head camera) of object ``index`` of the group (``object_folder``)."""
     from perception.assets.loader import load_partnet_mobility
     from perception.world.camera import HeadCamera
     from perception.world.scene import CabinetWorld, SceneConfig
 
-    desc = load_partnet_mobility(object_folder(cfg, object_seed))
+    desc = load_partnet_mobility(object_folder(cfg, index))
     scene = OmegaConf.to_container(cfg.scene, resolve=True) | {"density": cfg.object.density}
     world = CabinetWorld(desc, dataclass_with_tuples(SceneConfig, scene))
     return world, HeadCamera(world.scene, camera_config(cfg))

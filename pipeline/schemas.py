@@ -102,12 +102,20 @@ ModelSchema = schema_of(DetectorConfig, "ModelSchema", __name__, (("name", str, 
 
 @dataclasses.dataclass
 class ObjectSchema:
-    """The ``object`` group (``conf/object/``): a generated object of a family, or a PartNet-Mobility folder."""
+    """The ``object`` group (``conf/object/``): generated objects of a family, or real PartNet-Mobility
+    folders (one ``path``, or every folder under ``root`` holding a mobility.urdf, optionally only ``ids``),
+    used at real-world size (``perception.assets.real_size``: ``height``/``scale``, ``mass``, ``on_floor``)."""
 
     name: str = MISSING
     source: str = "generated"  # generated | partnet_mobility
     seed: int = RenderJob().object_seed
     path: Optional[str] = None
+    root: Optional[str] = None
+    ids: Optional[list] = None
+    height: Optional[float] = None  # m; None: the category's typical height (real_size.CATEGORY_HEIGHTS)
+    scale: Optional[float] = None  # m per PartNet-Mobility unit, over height
+    mass: float = 6.5  # kg, the whole real object (the generated cabinets' median)
+    on_floor: bool = True
     density: float = SceneConfig.density
     generator: GeneratorSchema = dataclasses.field(default_factory=GeneratorSchema)
 

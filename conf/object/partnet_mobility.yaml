@@ -1,5 +1,14 @@
-# A real PartNet-Mobility folder (a user's own copy, or one under ${paths.assets_dir}).
-name: ${basename:${object.path}}
+# Real PartNet-Mobility objects: one folder (object.path=<folder>) or a set (object.root=<folder>: every
+# subfolder holding a mobility.urdf, optionally only object.ids=[...]). Each is used through a real-size copy
+# under objects_dir/real (perception/assets/real_size.py): scaled to its category's typical height (or
+# object.height / object.scale), standing on the floor, weighing object.mass kg in all.
+name: ${basename:${object.path},${object.root}}
 source: partnet_mobility
-path: ${paths.assets_dir}/41083
-density: 100.0  # the real meshes' convex hulls overfill: density 100 gives 41083 about 18 kg (docs/platform.md)
+path: null
+root: null
+ids: null
+height: null
+scale: null
+mass: 6.5  # kg: the generated cabinets' median (ManipulationConfig.base_mass), so drags mean the same
+on_floor: true
+density: 100.0  # of an original folder's convex hulls (a real-size copy is weighed by object.mass instead)

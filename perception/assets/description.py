@@ -14,6 +14,11 @@ import numpy as np
 
 JOINT_TYPES = ("fixed", "revolute", "continuous", "prismatic")
 MOVABLE_TYPES = ("revolute", "continuous", "prismatic")
+CONTINUOUS_RANGE = (0.0, 6.283185307179586)
+"""Limits (radians) a continuous joint gets: one full turn, after which its value repeats."""
+NON_TARGET_SEMANTICS = ("button", "knob", "shelf", "rotation_tray")
+"""``semantics.txt`` labels of movable parts no task targets (dishwasher buttons and racks, oven knobs, a
+microwave's turntable): they move, but nothing is put behind them."""
 
 
 class AssetError(ValueError):
@@ -61,7 +66,8 @@ class Joint:
 
     ``origin`` (4, 4): child frame in parent frame at q = 0. ``axis`` (3,): unit vector in the child
     (joint) frame, exactly as the URDF gives it (flipped door axes stay flipped; limits stay as written).
-    ``lower``/``upper``: radians (revolute) or metres (prismatic); +-inf for continuous, 0 for fixed.
+    ``lower``/``upper``: radians (revolute) or metres (prismatic); 0 and 2 pi (one turn, ``CONTINUOUS_RANGE``)
+    for continuous (knobs), so every stage can draw and set them; 0 for fixed.
     """
 
     name: str
@@ -79,6 +85,20 @@ class Joint:
 
 
 @dataclass(frozen=True)
+class Placement:
+    """How the object stands in the world: ``strug.json`` of a real-size copy (``real_size``); the default
+    (a generated cabinet's folder, or an original real folder) is on the table at the scene's density."""
+
+    on_floor: bool = False
+    mass: float | None = None
+    """Total mass, kg (the links' masses scaled to it); None: the scene's density decides."""
+    scale: float = 1.0
+    """Metres per unit of the source folder (1 for generated objects)."""
+    source: Path | None = None
+    """The original folder of a real-size copy."""
+
+
+@dataclass(frozen=True)
 class ObjectDescription:
     """An articulated object: links in a tree rooted at ``root`` (topological order, root first)."""
 
@@ -88,6 +108,7 @@ class ObjectDescription:
     root: str
     links: tuple[Link, ...]
     joints: tuple[Joint, ...]
+    placement: Placement = field(default_factory=Placement)
 
     def link(self, name: str) -> Link:
         for link in self.links:
@@ -105,6 +126,12 @@ class ObjectDescription:
     def movable_joints(self) -> tuple[Joint, ...]:
         """Movable joints in the description's (topological) order: the order of every qpos vector here."""
         return tuple(j for j in self.joints if j.movable)
+
+    def target_joints(self, kind: str) -> tuple[Joint, ...]:
+        """Movable joints of ``kind`` (prismatic or revolute) a task may target: not continuous (knobs),
+        their link not labelled one of ``NON_TARGET_SEMANTICS``."""
+        return tuple(j for j in self.movable_joints if j.type == kind
+                     and self.link(j.child).semantic not in NON_TARGET_SEMANTICS)
 
     def parent_joint(self, link_name: str) -> Joint | None:
         for joint in self.joints:

@@ -17,7 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from perception.assets.description import (
+    CONTINUOUS_RANGE,
     JOINT_TYPES,
+    Placement,
     AssetError,
     Geometry,
     Joint,
@@ -29,6 +31,8 @@ from perception.assets.kinematics import make_transform, rpy_matrix
 from perception.assets.mesh_check import mesh_problem
 
 URDF_NAME = "mobility.urdf"
+PLACEMENT_NAME = "strug.json"
+"""The project's own file in a real-size copy of a real object (``real_size``): its ``Placement``."""
 
 
 def _numbers(text: str | None, count: int, where: str, attr: str, default: str | None = None) -> list[float]:
@@ -114,7 +118,7 @@ def _joint(elem: ET.Element, links: set[str], urdf: Path) -> Joint:
     axis = axis / norm if norm > 0 else np.array([1.0, 0.0, 0.0])
     lower = upper = 0.0
     if jtype == "continuous":
-        lower, upper = -math.inf, math.inf
+        lower, upper = CONTINUOUS_RANGE
     elif jtype in ("revolute", "prismatic"):
         limit = elem.find("limit")
         if limit is None:
@@ -175,6 +179,18 @@ def _category(folder: Path) -> str | None:
         raise AssetError(f"{path}: not valid JSON ({e})") from None
 
 
+def _placement(folder: Path) -> Placement:
+    path = folder / PLACEMENT_NAME
+    if not path.is_file():
+        return Placement()
+    try:
+        raw = json.loads(path.read_text())
+        return Placement(bool(raw["on_floor"]), None if raw.get("mass") is None else float(raw["mass"]),
+                         float(raw["scale"]), Path(raw["source"]))
+    except (json.JSONDecodeError, KeyError, TypeError, ValueError) as e:
+        raise AssetError(f"{path}: not a placement file ({type(e).__name__}: {e})") from None
+
+
 def load_partnet_mobility(folder: str | Path) -> ObjectDescription:
     """Load ``folder/mobility.urdf`` (+ ``semantics.txt``, ``meta.json`` when present).
 
@@ -209,4 +225,5 @@ def load_partnet_mobility(folder: str | Path) -> ObjectDescription:
                           semantic, label))
     order = {root: 0} | {j.child: i + 1 for i, j in enumerate(joints)}
     links.sort(key=lambda link: order[link.name])
-    return ObjectDescription(folder, robot.get("name") or folder.name, _category(folder), root, tuple(links), tuple(joints))
+    return ObjectDescription(folder, robot.get("name") or folder.name, _category(folder), root, tuple(links), tuple(joints),
+                             _placement(folder))

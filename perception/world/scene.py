@@ -1,4 +1,5 @@
-"""A SAPIEN scene: floor, a static table, and one articulated object standing on it with a FREE base.
+"""A SAPIEN scene: floor, a static table, and one articulated object standing on it with a FREE base (a
+real-size copy of a real object, ``perception.assets.real_size``, stands on the floor with its stated mass).
 
 The base is free (friction and mass set) so that pulling a part the wrong way drags the whole object;
 the Open Drawer/Door tasks end when the base moves more than 0.1 m (``base_displacement``).
@@ -74,7 +75,7 @@ def articulation_aabb(art) -> np.ndarray:
 
 
 class CabinetWorld:
-    """One object on a table in a fresh ``sapien.Scene``.
+    """One object on a table (or the floor) in a fresh ``sapien.Scene``.
 
     Joint vectors are (J,) float64 in ``joint_names`` order, which is ``desc.movable_joints`` order.
     """
@@ -100,17 +101,34 @@ class CabinetWorld:
         self.links = {link.name: link for link in self.articulation.get_links()}
         for joint in self._joints:
             joint.set_friction(config.joint_friction)
+        if desc.placement.mass is not None:
+            self._set_total_mass(desc.placement.mass)
         self.table_top, self.table = self._place_on_table(material)
         self.rest_base_pose = self.base_pose()
         self.hold_limits = np.maximum(self.config.hold_force_limit, 1.5 * self._gravity_loads())
         self.set_joint_positions(self.lower)
 
     # --- placement ---------------------------------------------------------------------------------
-    def _place_on_table(self, material) -> tuple[float, sapien.Entity]:
+    def _set_total_mass(self, mass: float) -> None:
+        """Scale every link's mass and inertia so that they sum to ``mass`` kg (a real-size copy's placement)."""
+        links = self.articulation.get_links()
+        factor = mass / sum(link.mass for link in links)
+        for link in links:
+            link.set_mass(link.mass * factor)
+            link.set_inertia(np.asarray(link.inertia) * factor)
+
+    def _place_on_table(self, material) -> tuple[float, sapien.Entity | None]:
+        """Stand the object centred on a table grown to its footprint (or on the floor, no table, for a
+        real-size copy): returns (the supporting surface's height, m; the table)."""
         art, cfg = self.articulation, self.config
         art.set_root_pose(sapien.Pose(q=_yaw_quat(cfg.object_yaw)))
         art.set_qpos(self._sapien_vector(self.lower))  # poses are stale until qpos is set (docs/platform.md)
         lo, hi = articulation_aabb(art)
+        if self.desc.placement.on_floor:
+            root = art.get_root_pose()
+            art.set_root_pose(sapien.Pose(root.p + np.array([-(lo[0] + hi[0]) / 2, -(lo[1] + hi[1]) / 2, -lo[2]]), root.q))
+            art.set_qpos(art.get_qpos())
+            return 0.0, None
         size = np.maximum(np.array(cfg.table_size), np.r_[hi[:2] - lo[:2] + 0.2, cfg.table_size[2]])
         builder = self.scene.create_actor_builder()
         half = size / 2
