@@ -3,6 +3,9 @@
 # Training set (default, ~11 min on 2 shared cores): python -m pipeline.collect_interactions
 # Held-out set (eval_affordance's default dataset, ~1 min):
 #   python -m pipeline.collect_interactions object.seed=100000 num_objects=30 configs=2 num_shards=2
+# Real objects at real size (num_objects: the set's size; copies under out_dir/objects/real):
+#   python -m pipeline.collect_interactions object=real_val configs=2 num_shards=2 'out_dir=${paths.data_dir}/affordance/real_val'
+#   (object=partnet_mobility object.path=<folder>, or object.root=<folder> [object.ids=[...]])
 defaults:
   - collect_interactions_schema
   - _self_

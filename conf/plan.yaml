@@ -8,6 +8,7 @@ defaults:
   - paths: default
   - solver: strug
   - task: open_drawer
+  - object: null  # generated objects of the task's family; object=real_val (or any real group): real objects
   - hydra: default
   - _self_
   - experiment: null

@@ -2,6 +2,9 @@
 # Defaults of every field live in the library dataclasses (RenderJob, SceneConfig, CameraConfig,
 # GeneratorConfig) through pipeline/render.py's schema; override any of them here or on the command line:
 # seed, num_objects, configs, views, open_probability, num_shards, scene.*, camera.*, object.generator.*
+# Real objects: python -m pipeline.render object=real_train configs=2 views=2 (or object=partnet_mobility
+# object.root=<folder> [object.ids=[...]] / object.path=<folder>): every object of the set at real size,
+# copies under out_dir/objects/real; num_objects is the set's size, at most that many shards.
 defaults:
   - render_schema
   - _self_

@@ -3,16 +3,22 @@
     python -m pipeline.belief                                          # held-out generated object (mixed, seed 100000)
     python -m pipeline.belief object=doors object.seed=100007 detector.views=4 detector.belief.num_particles=200
     python -m pipeline.belief object=drawers num_objects=10            # objects 100000..100009, one file each
+    python -m pipeline.belief object=real_val                          # every real validation object, one file each
+    python -m pipeline.belief object=real_val object.ids=[40147,46197]  # some of them, in this order
     python -m pipeline.belief object=partnet_mobility object.path=<PartNet-Mobility folder>
     python -m pipeline.belief detector.checkpoint=<step_XXXXXXX.pt or a training run dir>
 
-Object k (seed ``object.seed + k``; a real folder is the one object) gives ``out_dir/belief_<k:03d>.npz``,
-a belief file (``perception.belief.belief_file``: particles, candidate links, the object's folder, the views'
-camera; ``pipeline.plan belief=<file or out_dir>`` plans on it) and ``belief_<k:03d>.png`` (the fused cloud
-with every particle's joint axes); ``out_dir/belief_config.yaml`` holds the config. The objects are observed
-closed, every view drawn around them. Random streams: ``SeedSequence([seed, object seed])``, spawned into the
-views, the detector noise and the particles (``perception.belief.detector_source``), so object i of
-``pipeline.belief_coverage`` is this stage's belief of ``object.seed + i``.
+Object k gives ``out_dir/belief_<k:03d>.npz``: generated object k is seed ``object.seed + k`` (``num_objects``
+of them); a real set (``object=real_val``, ``object.root``/``object.ids``, or one ``object.path``) gives one
+file per object in set order, each of its real-size copy under ``objects_dir/real`` (``num_objects`` stays
+1). A belief file (``perception.belief.belief_file``: particles, candidate links, ``meta.object.folder``: the
+object's folder, a real object's real-size copy, with its ``id`` and original ``real_folder``; the views'
+camera) is what ``pipeline.plan belief=<file or out_dir>`` plans on; ``belief_<k:03d>.png`` draws the fused
+cloud with every particle's joint axes; ``out_dir/belief_config.yaml`` holds the config. The objects are
+observed closed, every view drawn around them. Random streams: ``SeedSequence([seed, object.seed + k])``
+(also for real object k), spawned into the views, the detector noise and the particles
+(``perception.belief.detector_source``), so object k of ``pipeline.belief_coverage`` with the same
+``object`` group is this stage's belief of object k.
 """
 # No ``from __future__ import annotations``: Hydra/OmegaConf read the schema annotations at runtime.
 import dataclasses
@@ -25,7 +31,8 @@ from hydra.core.config_store import ConfigStore
 
 import pipeline  # noqa: F401  (registers ${repo_root:})
 from pipeline.files import write_config
-from pipeline.objects import belief_meta, check_observed_objects, detector_source, object_rng, observed_world
+from pipeline.objects import (belief_meta, check_observed_objects, detector_source, object_count, object_rng,
+                             observed_world)
 from pipeline.schemas import BeliefStageSchema
 from pipeline.validate import ConfigError
 from pipeline.hydra_setup import stage_main
@@ -72,12 +79,14 @@ def build_one(cfg, source, k: int, out_dir: Path) -> dict:
 def run(cfg) -> dict:
     """Build, save and draw the beliefs of the configured objects; returns a summary (paths, sizes, seconds)."""
     checkpoint, config = check_observed_objects(cfg)
+    count = object_count(cfg)
     if cfg.object.source != "generated" and int(cfg.num_objects) != 1:
-        raise ConfigError(f"num_objects={cfg.num_objects}: object.source={cfg.object.source} is one object")
+        raise ConfigError(f"num_objects={cfg.num_objects}: counts generated objects only; object={cfg.object.name} "
+                          f"is its {count} real object(s) (choose them with object.ids)")
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "belief_config.yaml")
     source = detector_source(cfg, checkpoint, config)
-    objects = [build_one(cfg, source, k, out_dir) for k in range(int(cfg.num_objects))]
+    objects = [build_one(cfg, source, k, out_dir) for k in range(count)]
     return {"out_dir": str(out_dir), "beliefs": [o["belief"] for o in objects], "objects": objects}
 
 

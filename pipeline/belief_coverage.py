@@ -3,20 +3,29 @@
     python -m pipeline.belief_coverage                                 # 10 held-out mixed objects, seeds 100000..
     python -m pipeline.belief_coverage num_objects=30 object.seed=100100 compare_fractions=[0.0,1.0]
     python -m pipeline.belief_coverage detector.checkpoint=<ckpt or run dir> detector.belief.geometric_fraction=0
-    python -m pipeline.belief_coverage real_assets=[41083,40147,24644]  # also the real PartNet-Mobility folders
+    python -m pipeline.belief_coverage object=real_val                 # every real validation object instead
+    python -m pipeline.belief_coverage object@real=real_val            # the 10 generated ones and the real ones
+    python -m pipeline.belief_coverage object@real=real_val real.ids=[40147,46197]
 
-Every movable link of every object is taken as the task's target in turn. A link is covered when a particle's
-joint of a candidate link whose segment overlaps the link's observed points (IoU >= coverage.segment_iou)
-has its type, an axis within coverage.angle_deg (sign-insensitive) and, if revolute, passes within
-coverage.origin_distance of its true origin (``perception.belief.coverage``). The true joints are read from
-the object's description at the observed (closed) pose. Each object's detections are sampled once; the
-particles are then drawn for ``detector.belief.geometric_fraction`` and for each of ``compare_fractions`` (0: the
-detector's hypotheses only) from the same stream. Writes ``out_dir/coverage.json``. The settings are
-the belief stage's (``pipeline.schemas.BeliefStageSchema``: ``detector.*``, ``camera.*``, ...).
+The ``object`` group is scored into ``coverage.json``'s ``heldout`` section (generated objects) or ``real``
+section (a real set, each object through its real-size copy). ``real`` mounts a second, real copy of the group
+(``object@real=real_val``; default none) scored into ``real`` beside a generated ``object``; its object k draws
+its stream from ``object.seed + k``, as in ``pipeline.belief object=real_val``.
+
+Every target link of every object (a prismatic or revolute joint a task may target: not knobs, buttons,
+racks; ``ObjectDescription.target_joints``) is taken as the task's target in turn. A link is covered when a
+particle's joint of a candidate link whose segment overlaps the link's observed points (IoU >=
+coverage.segment_iou) has its type, an axis within coverage.angle_deg (sign-insensitive) and, if revolute,
+passes within coverage.origin_distance of its true origin (``perception.belief.coverage``). The true joints
+are read from the object's description at the observed (closed) pose. Each object's detections are sampled
+once; the particles are then drawn for ``detector.belief.geometric_fraction`` and for each of
+``compare_fractions`` (0: the detector's hypotheses only) from the same stream. Writes ``out_dir/coverage.json``.
+The settings are the belief stage's (``pipeline.schemas.BeliefStageSchema``: ``detector.*``, ``camera.*``, ...).
 """
 import dataclasses
 import time
 from pathlib import Path
+from typing import Optional
 
 import numpy as np
 from hydra.core.config_store import ConfigStore
@@ -24,9 +33,10 @@ from omegaconf import OmegaConf
 
 import pipeline  # noqa: F401
 from pipeline.files import write_config, write_json_atomic
-from pipeline.objects import check_observed_objects, detector_source, object_rng, observed_world
-from pipeline.schemas import BeliefStageSchema, schema_of
-from pipeline.validate import partnet_folder
+from pipeline.objects import (check_object_group, check_observed_objects, detector_source, object_count, object_rng,
+                             observed_world)
+from pipeline.schemas import BeliefStageSchema, ObjectSchema, schema_of
+from pipeline.validate import ConfigError
 from pipeline.hydra_setup import stage_main
 from perception.belief.config import BeliefError
 from perception.belief.coverage import CoverageConfig
@@ -37,31 +47,40 @@ CoverageSchema = schema_of(CoverageConfig, "CoverageSchema", __name__)
 @dataclasses.dataclass
 class BeliefCoverageSchema(BeliefStageSchema):
     coverage: CoverageSchema = dataclasses.field(default_factory=CoverageSchema)
-    num_objects: int = 10  # generated objects object.seed, object.seed + 1, ...
+    num_objects: int = 10  # generated objects object.seed, object.seed + 1, ... (a real set: its objects)
     compare_fractions: list = dataclasses.field(default_factory=lambda: [0.0, 1.0])
-    real_assets: list = dataclasses.field(default_factory=list)  # PartNet-Mobility ids under paths.assets_dir
+    real: Optional[ObjectSchema] = None  # a real set scored beside a generated object group (object@real=real_val)
 
 
 ConfigStore.instance().store(name="belief_coverage_schema", node=BeliefCoverageSchema)
 
 
-def _object_record(cfg, source, object_seed: int, fractions: list[float], coverage: CoverageConfig) -> dict:
-    from perception.belief.build import belief_from_observation
-    from perception.belief.coverage import link_coverage
+def _target_truths(world) -> list:
+    """The true joints (``perception.belief.observe.true_joints``) of the links a task may target."""
     from perception.belief.observe import true_joints
 
+    targets = {j.name for kind in ("prismatic", "revolute") for j in world.desc.target_joints(kind)}
+    return [t for t in true_joints(world) if t.joint in targets]
+
+
+def _object_record(cfg, source, index: int, fractions: list[float], coverage: CoverageConfig) -> dict:
+    """Object ``index`` of ``cfg.object``: its target links' coverage at each fraction (seed object.seed + index)."""
+    from perception.belief.build import belief_from_observation
+    from perception.belief.coverage import link_coverage
+
+    object_seed = int(cfg.object.seed) + index
     start = time.perf_counter()
-    world, camera = observed_world(cfg, object_seed - int(cfg.object.seed))
+    world, camera = observed_world(cfg, index)
     world_seconds = time.perf_counter() - start
+    head = {"object": world.desc.name, "object_seed": object_seed, "folder": str(world.desc.folder)}
     try:
         obs, particle_rng = source.observe(world, camera, object_rng(cfg.seed, object_seed), keep_current=False)
     except BeliefError as err:  # no belief: every link of the object counts as not covered
-        truths = true_joints(world)
         miss = {"covered": False, "covered_any_segment": False, "matching_fraction": 0.0, "covered_by": {}}
-        return {"object": world.desc.name, "object_seed": object_seed, "error": str(err),
-                "links": [{"link": t.link, "joint": t.joint, "type": t.type, "observed": None, "segment_found": False,
-                           "best_iou": 0.0, "by_fraction": {str(f): miss for f in fractions}} for t in truths]}
-    truths = true_joints(world)  # the views left the object closed, as observed
+        return head | {"error": str(err), "links": [
+            {"link": t.link, "joint": t.joint, "type": t.type, "observed": None, "segment_found": False,
+             "best_iou": 0.0, "by_fraction": {str(f): miss for f in fractions}} for t in _target_truths(world)]}
+    truths = _target_truths(world)  # the views left the object closed, as observed
     obs.seconds = {"world": world_seconds, **obs.seconds}
     state = particle_rng.bit_generator.state
     per_fraction = {}
@@ -76,14 +95,13 @@ def _object_record(cfg, source, object_seed: int, fractions: list[float], covera
               "segment_found": first[i]["segment_found"], "best_iou": first[i]["best_iou"],
               "by_fraction": {f: {key: v[i][key] for key in per_particle} for f, v in per_fraction.items()}}
              for i, t in enumerate(truths)]
-    return {"object": world.desc.name, "object_seed": object_seed, "folder": str(world.desc.folder),
-            "candidate_links": obs.links.num_links, "points": obs.cloud.num_points,
-            "detections_per_view": obs.detections_per_view, "seconds": obs.seconds | {
-                "total": time.perf_counter() - start}, "links": links}
+    return head | {"candidate_links": obs.links.num_links, "points": obs.cloud.num_points,
+                   "detections_per_view": obs.detections_per_view,
+                   "seconds": obs.seconds | {"total": time.perf_counter() - start}, "links": links}
 
 
 def summarize(records: list[dict], fractions: list[float]) -> dict:
-    """Coverage per geometric fraction over every movable link (errors and unseen links count as misses)."""
+    """Coverage per geometric fraction over every target link (errors and unseen links count as misses)."""
     links = [link for r in records for link in r["links"]]
     missing = sum(1 for r in records if "error" in r)
     out = {"objects": len(records), "objects_failed": missing, "links": len(links),
@@ -113,6 +131,23 @@ def _fmt(x) -> str:
     return "-" if x is None else f"{x:.2f}"
 
 
+def _parts(cfg) -> list[tuple[str, object]]:
+    """(section, config whose ``object`` is that section's objects): ``object`` as ``heldout`` (generated) or
+    ``real``, then a mounted ``real`` set with ``object.seed``'s streams; ``ConfigError`` before any work."""
+    own = "heldout" if cfg.object.source == "generated" else "real"
+    parts = [(own, cfg)]
+    if cfg.real is not None:
+        if own == "real":
+            raise ConfigError(f"real={cfg.real.name}: object={cfg.object.name} is already a real set (one real set "
+                              "a run; real=null)")
+        check_object_group(cfg, "real")
+        if cfg.real.source != "partnet_mobility":
+            raise ConfigError(f"real.source={cfg.real.source}: real takes a real set (object@real=real_val)")
+        real = OmegaConf.to_container(cfg.real, resolve=True) | {"seed": int(cfg.object.seed)}
+        parts.append(("real", OmegaConf.merge(cfg, {"object": real})))
+    return parts
+
+
 def run(cfg) -> dict:
     """Observe every object, sample its particles at each fraction, score them; write ``coverage.json``."""
     checkpoint, config = check_observed_objects(cfg)
@@ -121,42 +156,35 @@ def run(cfg) -> dict:
     fractions = [fraction] + [float(f) for f in cfg.compare_fractions if float(f) != fraction]
     for f in fractions:
         dataclasses.replace(config.belief, geometric_fraction=f)  # each compared fraction must be in [0, 1]
-    for asset in cfg.real_assets:
-        partnet_folder(str(Path(cfg.paths.assets_dir) / str(asset)), f"real_assets ({asset} under paths.assets_dir)")
+    parts = _parts(cfg)
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "belief_coverage_config.yaml")
     source = detector_source(cfg, checkpoint, config)
     start = time.perf_counter()
-    records = []
-    for i in range(int(cfg.num_objects)):
-        records.append(_object_record(cfg, source, int(cfg.object.seed) + i, fractions, coverage))
-        r = records[-1]
-        print(f"object {i + 1}/{cfg.num_objects} seed {r['object_seed']}: " + (r.get("error") or " ".join(
-            f"{link['link']}({link['type'][0]}):{int(link['by_fraction'][str(fractions[0])]['covered'])}"
-            for link in r["links"])), flush=True)
     result = {"checkpoint": str(source.checkpoint), "coverage_config": dataclasses.asdict(coverage),
-              "fractions": fractions, "heldout": {"summary": summarize(records, fractions), "objects": records}}
-    if cfg.real_assets:
-        real_cfg = OmegaConf.merge(cfg, {"object": {"source": "partnet_mobility", "density": 100.0}})
-        real = []
-        for asset in cfg.real_assets:
-            real_cfg.object.path = str(Path(cfg.paths.assets_dir) / str(asset))
-            real_cfg.object.name = str(asset)
-            real.append(_object_record(real_cfg, source, int(cfg.object.seed), fractions, coverage))
-        result["real"] = {"summary": summarize(real, fractions), "objects": real}
+              "fractions": fractions}
+    for name, part in parts:
+        records, count = [], object_count(part)
+        for i in range(count):
+            records.append(_object_record(part, source, i, fractions, coverage))
+            r = records[-1]
+            links = r.get("error") or " ".join(
+                f"{link['link']}({link['type'][0]}):{int(link['by_fraction'][str(fractions[0])]['covered'])}"
+                for link in r["links"])
+            print(f"{name} object {i + 1}/{count} {r['object']} seed {r['object_seed']}: {links}", flush=True)
+        result[name] = {"object": part.object.name, "summary": summarize(records, fractions), "objects": records}
     result["seconds"] = time.perf_counter() - start
     write_json_atomic(out_dir / "coverage.json", result, indent=1)
-    for name in ("heldout", "real"):
-        if name in result:
-            s = result[name]["summary"]
-            print(f"{name}: {s['objects']} objects ({s['objects_failed']} failed), {s['links']} movable links, "
-                  f"segment found {s['segment_found']:.2f}; mean seconds per object "
-                  + ", ".join(f"{k} {v:.2f}" for k, v in s["mean_seconds"].items()))
-            for f, row in s["fractions"].items():
-                kinds = ", ".join(f"{kind} {_fmt(row[f'coverage_{kind}'])} of {row[f'links_{kind}']}"
-                                  for kind in ("prismatic", "revolute"))
-                print(f"  geometric_fraction={f}: coverage {row['coverage']:.2f} ({kinds}); by detector hypotheses "
-                      f"{row['covered_by_detector']:.2f}, by geometric ones {row['covered_by_geometry']:.2f}")
+    for name, _ in parts:
+        s = result[name]["summary"]
+        print(f"{name} ({result[name]['object']}): {s['objects']} objects ({s['objects_failed']} failed), "
+              f"{s['links']} target links, segment found {s['segment_found']:.2f}; mean seconds per object "
+              + ", ".join(f"{k} {v:.2f}" for k, v in s["mean_seconds"].items()))
+        for f, row in s["fractions"].items():
+            kinds = ", ".join(f"{kind} {_fmt(row[f'coverage_{kind}'])} of {row[f'links_{kind}']}"
+                              for kind in ("prismatic", "revolute"))
+            print(f"  geometric_fraction={f}: coverage {row['coverage']:.2f} ({kinds}); by detector hypotheses "
+                  f"{row['covered_by_detector']:.2f}, by geometric ones {row['covered_by_geometry']:.2f}")
     print(f"wrote {out_dir / 'coverage.json'} ({result['seconds']:.1f} s)")
     return result
 

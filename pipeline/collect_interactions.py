@@ -3,6 +3,11 @@
     python -m pipeline.collect_interactions                                  # training objects (seed 0..)
     python -m pipeline.collect_interactions object.seed=100000 num_objects=30 configs=2 num_shards=2  # held-out
     python -m pipeline.collect_interactions shard=1                          # one shard of the job
+    python -m pipeline.collect_interactions object=real_train configs=2 num_shards=2   # a real set
+    python -m pipeline.collect_interactions object=partnet_mobility object.path=<folder> configs=2
+
+Real objects (the ``object`` group's ``path``, or ``root`` [+ ``ids``]) are pulled at real size (their copies
+under ``out_dir/objects/real``); ``num_objects`` is the set's size there, at most that many shards.
 """
 import dataclasses
 import time
@@ -16,11 +21,11 @@ from tqdm import tqdm
 import pipeline  # noqa: F401
 from pipeline.files import write_config
 from pipeline.schemas import CameraSchema, ObjectSchema, SceneSchema, dataclass_with_tuples, schema_of
+from pipeline.objects import dataset_objects
 from pipeline.validate import shards_to_run
 from pipeline.hydra_setup import stage_main
 from perception.affordance.collect import InteractionJob, collect_shard, interactions_of
 from perception.affordance.interactions import PullConfig
-from perception.assets.layout import GeneratorConfig
 from perception.dataset.shards import is_complete, remove_stale, update_manifest
 from perception.world.camera import CameraConfig
 from perception.world.scene import SceneConfig
@@ -32,7 +37,7 @@ PullSchema = schema_of(PullConfig, "PullSchema", __name__)
 @dataclasses.dataclass
 class CollectSchema:
     paths: Any = MISSING
-    object: ObjectSchema = MISSING  # the render stage's object group (generated objects only here)
+    object: ObjectSchema = MISSING  # the render stage's object group (generated, or real at real size)
     camera: CameraSchema = MISSING
     scene: SceneSchema = dataclasses.field(default_factory=SceneSchema)
     pull: PullSchema = dataclasses.field(default_factory=PullSchema)
@@ -52,16 +57,15 @@ ConfigStore.instance().store(name="collect_interactions_schema", node=CollectSch
 
 
 def job_from_cfg(cfg) -> InteractionJob:
+    """Plain ``InteractionJob`` from the composed config (``ConfigError`` for a bad ``object`` group)."""
+    objects = dataset_objects(cfg)
     c = OmegaConf.to_container(cfg, resolve=True)
-    if c["object"]["source"] != "generated":
-        raise ValueError(f"object.source={c['object']['source']!r}: interaction collection supports generated "
-                         "objects (object=mixed|drawers|doors|shelf)")
+    obj = c["object"]
     return InteractionJob(
-        num_objects=c["num_objects"], configs=c["configs"], pixels=c["pixels"], open_probability=c["open_probability"],
-        num_shards=c["num_shards"], seed=c["seed"], object_seed=c["object"]["seed"],
-        generator=dataclass_with_tuples(GeneratorConfig, c["object"]["generator"]),
-        scene=dataclass_with_tuples(SceneConfig, c["scene"] | {"density": c["object"]["density"]}),
-        camera=dataclass_with_tuples(CameraConfig, c["camera"]), pull=dataclass_with_tuples(PullConfig, c["pull"]))
+        configs=c["configs"], pixels=c["pixels"], open_probability=c["open_probability"], seed=c["seed"],
+        object_seed=obj["seed"], scene=dataclass_with_tuples(SceneConfig, c["scene"] | {"density": obj["density"]}),
+        camera=dataclass_with_tuples(CameraConfig, c["camera"]), pull=dataclass_with_tuples(PullConfig, c["pull"]),
+        **objects)
 
 
 def run(cfg) -> dict:

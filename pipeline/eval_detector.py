@@ -1,15 +1,19 @@
 """Evaluate a detector checkpoint: OPD metrics (PDet, M, MA, MAO) written to ``metrics.json``.
 
-    python -m pipeline.eval_detector checkpoint=<ckpt> dataset=data/render/det_heldout
-    python -m pipeline.eval_detector checkpoint=<ckpt> dataset=<dir> real_assets=[]   # skip the real assets
+    python -m pipeline.eval_detector checkpoint=<ckpt> dataset=data/render/det_heldout   # + the real_val objects
+    python -m pipeline.eval_detector checkpoint=<ckpt> dataset=<dir> real=null           # skip the real objects
+    python -m pipeline.eval_detector checkpoint=<ckpt> real.ids=[40147,46197]            # some real_val objects
+    python -m pipeline.eval_detector checkpoint=<ckpt> object@real=partnet_mobility real.path=<folder>
     python -m pipeline.eval_detector checkpoint=<ckpt> 'dataset=[<dir>,<dir>,...]'  # several splits, pooled
 
 ``dataset`` should hold objects whose seeds were not used in training (render it with another
 ``object.seed``); a list of datasets is scored split by split (``heldout_splits``) and pooled (``heldout``:
-one mAP over all their frames). The real PartNet-Mobility assets in ``real_assets`` (under ``paths.assets_dir``) are
-rendered by the world at the model's image size (cached and resumable under ``real_dir``), evaluated one by
-one and pooled. Axes and origins are refined on each frame's depth (``refine.*``, ``RefineConfig``;
-``refine.enabled=false`` turns it off); ``*_head_only`` entries score the motion head's own outputs.
+one mAP over all their frames). ``real`` is a real set of the ``object`` group (``object@real=<option>``;
+default the validation split ``real_val``, where the project reports real numbers): each object's real-size
+copy (under ``objects_dir/real``, on the floor) is rendered by the world at the model's image size (cached
+and resumable under ``real_dir``), evaluated one by one (``real.<id>``) and pooled. Axes and origins are
+refined on each frame's depth (``refine.*``, ``RefineConfig``; ``refine.enabled=false`` turns it off);
+``*_head_only`` entries score the motion head's own outputs.
 """
 import dataclasses
 from pathlib import Path
@@ -21,8 +25,10 @@ from omegaconf import MISSING, OmegaConf
 
 import pipeline  # noqa: F401
 from pipeline.files import write_config, write_json_atomic
-from pipeline.schemas import ModelSchema, RefineSchema, dataclass_with_tuples, model_config, refine_config
-from pipeline.validate import ConfigError, check_at_least, partnet_folder
+from pipeline.objects import check_object_group, real_folders, real_sources
+from pipeline.schemas import (ModelSchema, ObjectSchema, RefineSchema, dataclass_with_tuples, model_config,
+                              refine_config)
+from pipeline.validate import ConfigError, check_at_least
 from pipeline.hydra_setup import stage_main
 
 
@@ -34,8 +40,9 @@ class EvalDetectorSchema:
     checkpoint: str = MISSING
     dataset: Any = MISSING  # a render-stage directory, or a list of them (pooled)
     out_dir: str = MISSING
-    real_assets: list = dataclasses.field(default_factory=lambda: ["40147", "41083", "24644"])
-    real_dir: str = MISSING
+    real: Optional[ObjectSchema] = None  # a real set (object@real=real_val; real=null: none)
+    objects_dir: str = MISSING  # where the real-size copies are written
+    real_dir: str = MISSING  # the rendered real objects (cache)
     real_configs: int = 4
     real_views: int = 4
     real_seed: int = 2
@@ -49,20 +56,20 @@ ConfigStore.instance().store(name="eval_detector_schema", node=EvalDetectorSchem
 
 
 def render_real(asset: Path, out_dir: Path, image_size: int, configs: int, views: int, seed: int,
-                camera: dict | None = None) -> Path:
-    """Render one real folder through the render job (skipped when its shard is already complete).
+                camera: dict | None = None, density: float = 100.0) -> Path:
+    """Render one real folder (a real-size copy) through the render job (skipped when its shard is complete).
 
     camera: the ``CameraConfig`` fields of the detector's training data (its field of view is kept; the
-    size is ``image_size``); None: the default head camera."""
+    size is ``image_size``); None: the default head camera. density: of a folder without a stated mass."""
     from perception.dataset.render_job import RenderJob, render_shard
     from perception.dataset.shards import is_complete, update_manifest
     from perception.world.camera import CameraConfig
     from perception.world.scene import SceneConfig
 
     if not (asset / "mobility.urdf").is_file():
-        raise FileNotFoundError(f"real asset {asset}: no mobility.urdf (set STRUG_ASSETS or real_assets=[])")
+        raise FileNotFoundError(f"real object {asset}: no mobility.urdf (set STRUG_ASSETS, or real=null)")
     job = RenderJob(num_objects=1, configs=configs, views=views, num_shards=1, seed=seed, generator=None,
-                    folder=str(asset.resolve()), scene=SceneConfig(density=100.0),
+                    folder=str(asset.resolve()), scene=SceneConfig(density=density),
                     camera=dataclass_with_tuples(CameraConfig, (camera or {}) | {"width": image_size, "height": image_size}))
     update_manifest(out_dir, job.as_dict(), 1)
     if not is_complete(out_dir, 0):
@@ -72,7 +79,7 @@ def render_real(asset: Path, out_dir: Path, image_size: int, configs: int, views
 
 
 def run(cfg) -> dict:
-    """Evaluate on ``dataset`` and on each real asset; write ``out_dir/metrics.json``."""
+    """Evaluate on ``dataset`` and on each real object of ``real``; write ``out_dir/metrics.json``."""
     from perception.detector.checkpoint import detector_from, load_checkpoint, training_camera
     from perception.detector.dataset import ShardDataset, read_manifest
     from perception.detector.evaluate import collect, collect_splits, head_only, pooled
@@ -83,8 +90,13 @@ def run(cfg) -> dict:
         raise ConfigError("dataset=[]: give a held-out render-stage directory (or a list of them)")
     for path in splits:
         read_manifest(path)
-    for asset in cfg.real_assets:
-        partnet_folder(str(Path(cfg.paths.assets_dir) / str(asset)), f"real_assets ({asset} under paths.assets_dir)")
+    if cfg.real is not None:
+        try:
+            check_object_group(cfg, "real")
+        except ConfigError as err:
+            raise ConfigError(f"{err}; real=null skips the real objects") from None
+        if cfg.real.source != "partnet_mobility":
+            raise ConfigError(f"real.source={cfg.real.source}: real takes a real set (object@real=real_val)")
     for key in ("real_configs", "real_views", "num_threads"):
         check_at_least(cfg[key], key, 1)
     check_at_least(cfg.min_pixels, "min_pixels", 0)
@@ -112,12 +124,17 @@ def run(cfg) -> dict:
     if len(splits) > 1:
         results["heldout_splits"] = per_split
     pooled_gt, pooled_pred, real = [], [], {}
-    for asset in cfg.real_assets:
+    sources = real_sources(cfg.real, "real") if cfg.real is not None else []
+    copies = real_folders(cfg.real, cfg.objects_dir, "real") if sources else []
+    if sources:
+        results["real_set"] = {"object": cfg.real.name, "ids": [f.name for f in sources],
+                               "folders": [str(f) for f in copies]}
+    for original, copy in zip(sources, copies):
         fov = f"_fov{camera['fovy_deg']:g}" if camera else ""
-        folder = render_real(Path(cfg.paths.assets_dir) / str(asset), Path(cfg.real_dir) / f"{asset}_{mc.image_size}px{fov}",
-                             mc.image_size, cfg.real_configs, cfg.real_views, cfg.real_seed, camera)
+        folder = render_real(copy, Path(cfg.real_dir) / f"{copy.name}_{mc.image_size}px{fov}", mc.image_size,
+                             cfg.real_configs, cfg.real_views, cfg.real_seed, camera, float(cfg.real.density))
         gts, preds = collect(model, dataset(folder), cfg.device, progress=cfg.progress, refine=refine)
-        real[str(asset)] = opd_metrics(gts, preds)
+        real[original.name] = opd_metrics(gts, preds)
         pooled_gt += gts
         pooled_pred += preds
     if real:
@@ -130,7 +147,7 @@ def run(cfg) -> dict:
     print(f"held-out {', '.join(map(str, splits))}: {line(results['heldout'])} "
           f"(motion head alone: {line(results['heldout_head_only'])})")
     if real:
-        print(f"real assets (pooled): {line(results['real']['pooled'])}")
+        print(f"real {cfg.real.name} ({len(real)} objects, pooled): {line(results['real']['pooled'])}")
     print(f"wrote {out_dir / 'metrics.json'}")
     return results
 

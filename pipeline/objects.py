@@ -22,53 +22,55 @@ def camera_config(cfg) -> CameraConfig:
     return dataclass_with_tuples(CameraConfig, OmegaConf.to_container(cfg.camera, resolve=True))
 
 
-def real_size_config(obj) -> "RealSizeConfig":
-    """The ``RealSizeConfig`` of an ``object`` group (a DictConfig or its container)."""
+def real_size_config(obj, key: str = "object") -> "RealSizeConfig":
+    """The ``RealSizeConfig`` of an ``object`` group (a DictConfig or its container) mounted at ``key``."""
     from perception.assets.real_size import RealSizeConfig
 
     try:
         return RealSizeConfig(obj.get("height"), obj.get("scale"), float(obj.get("mass", 6.5)),
                               bool(obj.get("on_floor", True)))
     except ValueError as err:
-        raise ConfigError(f"object: {err}") from None
+        raise ConfigError(f"{key}: {err}") from None
 
 
-def real_sources(obj) -> list[Path]:
+def real_sources(obj, key: str = "object") -> list[Path]:
     """The original real folders of an ``object`` group: ``path`` (one folder) or every subfolder of ``root``
-    holding a mobility.urdf (name order), only ``ids`` when given; ``ConfigError`` names the field."""
+    holding a mobility.urdf (name order), only ``ids`` when given; ``ConfigError`` names the field (under
+    ``key``, where the group is mounted: ``object``, or ``real`` for a stage's second, real set)."""
     path, root, ids = obj.get("path"), obj.get("root"), obj.get("ids")
     if bool(path) == bool(root):
-        raise ConfigError(f"object.path={path}, object.root={root}: give exactly one (a PartNet-Mobility folder, "
+        raise ConfigError(f"{key}.path={path}, {key}.root={root}: give exactly one (a PartNet-Mobility folder, "
                           "or a folder of them)")
     if path:
         if ids:
-            raise ConfigError(f"object.ids={list(ids)}: only with object.root (object.path is one folder)")
-        return [partnet_folder(path)]
+            raise ConfigError(f"{key}.ids={list(ids)}: only with {key}.root ({key}.path is one folder)")
+        return [partnet_folder(path, f"{key}.path")]
     if not Path(root).is_dir():
-        raise ConfigError(f"object.root={root}: no such folder (set STRUG_ASSETS or object.root)")
+        raise ConfigError(f"{key}.root={root}: no such folder (set STRUG_ASSETS or {key}.root)")
     if ids:
-        return [partnet_folder(str(Path(root) / str(i)), f"object.ids ({i} under object.root={root})") for i in ids]
+        return [partnet_folder(str(Path(root) / str(i)), f"{key}.ids ({i} under {key}.root={root})") for i in ids]
     found = sorted(p.resolve() for p in Path(root).iterdir() if (p / "mobility.urdf").is_file())
     if not found:
-        raise ConfigError(f"object.root={root}: no subfolder holds a mobility.urdf")
+        raise ConfigError(f"{key}.root={root}: no subfolder holds a mobility.urdf")
     return found
 
 
-def check_object_group(cfg) -> None:
-    """``object.source`` and, for real objects, the folders and the size settings."""
-    if cfg.object.source == "partnet_mobility":
-        real_sources(cfg.object)
-        real_size_config(cfg.object)
-    elif cfg.object.source != "generated":
-        raise ConfigError(f"object.source={cfg.object.source!r}: expected 'generated' or 'partnet_mobility'")
+def check_object_group(cfg, key: str = "object") -> None:
+    """``cfg[key].source`` (the group mounted at ``key``) and, for real objects, the folders and size settings."""
+    obj = cfg[key]
+    if obj.source == "partnet_mobility":
+        real_sources(obj, key)
+        real_size_config(obj, key)
+    elif obj.source != "generated":
+        raise ConfigError(f"{key}.source={obj.source!r}: expected 'generated' or 'partnet_mobility'")
 
 
-def real_folders(obj, objects_dir) -> list[Path]:
+def real_folders(obj, objects_dir, key: str = "object") -> list[Path]:
     """The real-size copies (``perception.assets.real_size``) of the group's real folders, under ``objects_dir``."""
     from perception.assets.real_size import prepare_real_object
 
-    size = real_size_config(obj)
-    return [prepare_real_object(folder, objects_dir, size) for folder in real_sources(obj)]
+    size = real_size_config(obj, key)
+    return [prepare_real_object(folder, objects_dir, size) for folder in real_sources(obj, key)]
 
 
 def object_count(cfg) -> int:
@@ -76,6 +78,22 @@ def object_count(cfg) -> int:
     if cfg.object.source == "partnet_mobility":
         return len(real_sources(cfg.object))
     return int(cfg.num_objects)
+
+
+def dataset_objects(cfg) -> dict:
+    """The object fields of a dataset job (``RenderJob``, ``InteractionJob``) of the ``object`` group, checked:
+    a real set (its original folders, ``real_size``; ``num_objects`` its size, at most that many shards) or
+    ``num_objects`` generated objects (``generator``)."""
+    check_object_group(cfg)
+    obj = OmegaConf.to_container(cfg.object, resolve=True)
+    if obj["source"] == "partnet_mobility":
+        folders = tuple(str(f) for f in real_sources(obj))
+        return dict(num_objects=len(folders), num_shards=min(int(cfg.num_shards), len(folders)), generator=None,
+                    folders=folders, real_size=real_size_config(obj))
+    from perception.assets.layout import GeneratorConfig
+
+    return dict(num_objects=cfg.num_objects, num_shards=cfg.num_shards,
+                generator=dataclass_with_tuples(GeneratorConfig, obj["generator"]))
 
 
 def check_observed_objects(cfg) -> tuple[Path, DetectorBeliefConfig]:
@@ -140,11 +158,17 @@ def object_rng(seed: int, object_seed: int) -> np.random.Generator:
 
 
 def belief_meta(cfg, source, object_seed: int, world) -> dict:
-    """The provenance a belief file carries: its object, the views' camera, the checkpoint, a config hash."""
+    """The provenance a belief file carries: its object (``folder``: what the plan stage loads, a real
+    object's real-size copy; a real one also its ``id`` and original ``real_folder``), the views' camera, the
+    checkpoint, a config hash."""
     c = OmegaConf.to_container(cfg, resolve=True)
-    keyed = {k: c[k] for k in ("camera", "scene", "seed")} | {"object": c["object"] | {"seed": int(object_seed)}}
-    keyed["detector"] = c["detector"] | {"checkpoint": str(source.checkpoint)}
     obj = {"name": c["object"]["name"], "source": c["object"]["source"], "seed": int(object_seed),
            "folder": str(world.desc.folder)}
+    real = world.desc.placement.source
+    if real is not None:
+        obj |= {"id": Path(real).name, "real_folder": str(real)}
+    keyed = {k: c[k] for k in ("camera", "scene", "seed")} | {"object": c["object"] | {"seed": int(object_seed)}
+                                                              | ({"id": obj["id"]} if real is not None else {})}
+    keyed["detector"] = c["detector"] | {"checkpoint": str(source.checkpoint)}
     return {"source": "detector", "object": obj, "camera": c["camera"], "seed": int(c["seed"]),
             "config_hash": config_hash(keyed), "checkpoint": str(source.checkpoint), "checkpoint_step": source.step}

@@ -2,7 +2,13 @@
 
     python -m pipeline.render                                   # generated objects (object=mixed)
     python -m pipeline.render -m shard=0,1 num_shards=2         # shards in parallel (joblib launcher)
+    python -m pipeline.render object=real_train configs=2 views=2     # a real set (conf/object/real_*.yaml)
+    python -m pipeline.render object=partnet_mobility object.root=<folder> object.ids=[24644,7128]
     python -m pipeline.render object=partnet_mobility object.path=<folder> views=8 out_dir=<dir>
+
+Real objects (one folder or a set) render through their real-size copies (``perception.assets.real_size``,
+on the floor), written under ``out_dir/objects/real`` beside the generated ones; object i is the group's
+folder i, ``num_objects`` is the set's size and a set of n objects has at most n shards.
 """
 # No ``from __future__ import annotations`` here: the schemas are pickled into joblib workers, where
 # string annotations could not be resolved.
@@ -19,9 +25,9 @@ from tqdm import tqdm
 import pipeline  # noqa: F401  (registers ${repo_root:})
 from pipeline.files import write_config
 from pipeline.schemas import CameraSchema, ObjectSchema, SceneSchema, dataclass_with_tuples
-from pipeline.validate import partnet_folder, shards_to_run
+from pipeline.objects import dataset_objects
+from pipeline.validate import shards_to_run
 from pipeline.hydra_setup import stage_main
-from perception.assets.layout import GeneratorConfig
 from perception.dataset.render_job import RenderJob, render_shard
 from perception.dataset.laps import Laps
 from perception.dataset.prefetch import ObjectPrefetch
@@ -62,20 +68,15 @@ register_schemas()
 
 
 def job_from_cfg(cfg) -> RenderJob:
-    """Plain ``RenderJob`` from the composed config."""
+    """Plain ``RenderJob`` from the composed config (``ConfigError`` for a bad ``object`` group)."""
+    objects = dataset_objects(cfg)
     c = OmegaConf.to_container(cfg, resolve=True)
     obj = c["object"]
-    real = obj["source"] == "partnet_mobility"
-    if obj["source"] not in ("generated", "partnet_mobility"):
-        raise ValueError(f"object.source={obj['source']!r}: expected 'generated' or 'partnet_mobility'")
-    folder = partnet_folder(obj["path"]) if real else None
     scene = c["scene"] | {"density": obj["density"]}
     return RenderJob(
-        num_objects=1 if real else c["num_objects"], configs=c["configs"], views=c["views"],
-        open_probability=c["open_probability"], num_shards=1 if real else c["num_shards"], seed=c["seed"],
-        object_seed=obj["seed"], generator=None if real else dataclass_with_tuples(GeneratorConfig, obj["generator"]),
-        folder=str(folder) if real else None,
-        scene=dataclass_with_tuples(SceneConfig, scene), camera=dataclass_with_tuples(CameraConfig, c["camera"]),
+        configs=c["configs"], views=c["views"], open_probability=c["open_probability"], seed=c["seed"],
+        object_seed=obj["seed"], scene=dataclass_with_tuples(SceneConfig, scene),
+        camera=dataclass_with_tuples(CameraConfig, c["camera"]), **objects,
     )
 
 

@@ -2,14 +2,16 @@
 
     python -m pipeline.run                         # the embedded small default (minutes on 2 CPU cores)
     python -m pipeline.run task=open_door planner=pomcpow
+    python -m pipeline.run object=real_val                # belief and plan on the real validation objects
 
 Every stage is the stage's own command (``pipeline.render``, ``pipeline.train_detector``, ...) composed with
 the overrides under ``stages.<name>`` plus the links to the stages before it. A stage's output folder is
 ``data/pipeline/<stage>_<hash>`` with the hash of its resolved config (upstream folders included, so a
 change upstream rebuilds everything after it); a folder holding ``stage_complete.json`` is reused as it is,
 and an interrupted stage resumes inside its folder (shards, checkpoints, episodes are all resumable).
-The plan stage plans on the belief stage's output folder (``belief=<folder>``: episode e on its e-th belief
-file, so ``stages.belief``'s ``num_objects`` must cover ``stages.plan``'s ``episodes``).
+The belief stage observes ``object`` (an object group: the task's generated family by default, or real
+objects such as ``real_val``), and the plan stage plans on its output folder (``belief=<folder>``: episode
+e on the e-th, cycling, of the belief files whose object has a link the task may target).
 Ends with ``summary.json`` (per stage: seconds or reused; the plan's success, return, steps) and prints it.
 """
 # No ``from __future__ import annotations``: Hydra reads the schema annotations at runtime.
@@ -18,7 +20,7 @@ import json
 import logging
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, Optional
 
 from hydra import compose
 from hydra.core.config_store import ConfigStore
@@ -40,6 +42,7 @@ class RunSchema:
     paths: Any = MISSING
     task: str = MISSING  # set by the task group (conf/task/, default open_drawer)
     planner: str = "strug"  # the plan stage's solver (a name in conf/solver/)
+    object: Optional[str] = None  # the belief stage's object group (conf/object/); None: the task's family
     device: str = "cpu"
     out_dir: str = MISSING
     stages: Any = dataclasses.field(default_factory=dict)
@@ -97,8 +100,9 @@ def run(cfg: DictConfig) -> dict:
     aff, rec = run_stage("train_affordance", "train_affordance",
                          s.get("train_affordance", []) + device + [f"dataset={inter}"], root, train_affordance.run)
     summary["stages"]["train_affordance"] = rec
+    objects = [f"object={cfg.object}", "num_objects=1"] if cfg.object else [f"object={family}"]  # a real set: all of it
     bel, rec = run_stage("belief", "belief", s.get("belief", []) + device + [
-        f"detector.checkpoint={ckpt}", f"object={family}", f"objects_dir={root / 'belief_objects'}"], root, belief.run)
+        f"detector.checkpoint={ckpt}", *objects, f"objects_dir={root / 'belief_objects'}"], root, belief.run)
     summary["stages"]["belief"] = rec
     planned, rec = run_stage("plan", "plan", s.get("plan", []) + [
         f"task={cfg.task}", f"solver={cfg.planner}", f"belief={bel}",

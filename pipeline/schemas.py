@@ -168,7 +168,7 @@ class BeliefStageSchema:
     camera: CameraSchema = MISSING
     scene: SceneSchema = dataclasses.field(default_factory=SceneSchema)
     detector: DetectorBeliefSchema = dataclasses.field(default_factory=DetectorBeliefSchema)
-    num_objects: int = 1  # generated objects object.seed, object.seed + 1, ... (one belief file each)
+    num_objects: int = 1  # generated objects object.seed, object.seed + 1, ... (a real set: its objects)
     seed: int = 0
     objects_dir: str = MISSING  # where generated objects are written (resumable)
     out_dir: str = MISSING

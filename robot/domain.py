@@ -28,6 +28,11 @@ Task sheet
   Pick; ``placed`` / ``blocked`` after Place; ``dragged`` when the base moved too far.
 - Reward: +10 when the held object is placed in the target compartment (episode ends); -10 when the base
   moved more than ``base_limit`` (episode ends); otherwise 0. Discount 0.95, at most 10 steps.
+- World (the judge's, ``judge.JUDGE_SCENE``): generated cabinets stand on a 0.5 m table at 250 kg/m^3
+  (median 6.5 kg); real objects (``perception.assets.real_size``) at their category's typical height (e.g.
+  0.9 m storage furniture, 0.75 m tables) on the floor, weighing 6.5 kg in all, so ``base_limit`` means the
+  same on both. Friction 0.5 (object, table, floor); joint friction 0.05; every joint held where it was left
+  by a drive of stiffness 1e4, damping 50, force limit 0.5 N / N m (flaps: 1.5x their gravity load).
 - Target: shelf -- an open compartment (Place always succeeds when holding); open_drawer / open_door --
   the compartment behind candidate link ``target_link``, reachable once it is open by ``open_fraction`` of
   its true range.

@@ -32,6 +32,27 @@ class JudgedEpisode:
     depletions: int = 0
 
 
+LOSS_REASONS = ("perception_miss", "drag", "opened_not_placed", "wrong_open", "no_open_tried", "out_of_steps")
+"""Why an episode was lost: no candidate on the target; the base dragged; the target opened but the object
+never placed; an Open on the target's candidate that left it closed (a wrong hypothesis executed, or a part
+the arm cannot hold); the target closed with no Open tried on it; a task without a target out of steps."""
+
+
+def loss_reason(actions: list, success: bool, dragged: bool, target: int | None, target_open: bool) -> str | None:
+    """One of ``LOSS_REASONS`` for a finished episode (None when it succeeded); ``target``: the target's
+    candidate link index (None for a task without one); ``target_open``: the true target open at the end."""
+    if success:
+        return None
+    if dragged:
+        return "drag"
+    if target_open:
+        return "opened_not_placed"
+    acted = [a[0].split(":")[0] for a in actions if ":" in a[0] and int(a[0].split(":")[1]) == target]
+    if any(name.startswith("Open") for name in acted):
+        return "wrong_open"
+    return "no_open_tried" if target is not None else "out_of_steps"
+
+
 def initial_belief(domain: ManipulationPOMDP) -> ParticleBelief:
     """One planning particle per kinematic hypothesis, weighted as the belief file says."""
     m = domain.model.num_particles

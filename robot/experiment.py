@@ -4,8 +4,9 @@ The object of episode ``e`` is the generator's seed ``object_seed + e`` of the t
 seeds by default: the detector trains on seeds below 100000). The belief is either the detector's
 (``perception.belief.build``, with the configured noise) or the oracle's (truth plus structured errors,
 the perception-free ablation). The target link is drawn among the true links of the task's kind that some
-candidate link of the belief covers (the largest such candidate when several cover it); a target no
-candidate covers is a perception miss.
+candidate link of the belief covers (the largest such candidate when several cover it; never a knob, button
+or rack: ``ObjectDescription.target_joints``); a target no candidate covers is a perception miss. A real
+object (``object_folder``, a real-size copy) replaces the generated one.
 """
 from __future__ import annotations
 
@@ -61,6 +62,31 @@ class PerceptionMiss(RuntimeError):
     """The belief has no candidate link on the task's target (nothing to plan with)."""
 
 
+FRONT_VIEW = CameraConfig(width=128, height=128, distance=(1.65, 1.65), azimuth_deg=(0.0, 0.0),
+                          elevation_deg=(25.0, 25.0), target_jitter=0.0)
+"""The head camera straight in front of the object at the middle of the views' distances and elevations."""
+
+
+def has_task_target(task: Task, desc) -> bool:
+    """Whether ``desc`` has a link ``task`` may target (always, for a task without a target)."""
+    return not task.has_target or bool(desc.target_joints(task.target_joint))
+
+
+def shows_task_target(task: Task, desc, min_pixels: int = 10) -> bool:
+    """``has_task_target``, and a frontal view (``FRONT_VIEW``) of the closed object shows one of those links
+    with ``min_pixels`` or more: a drawer behind a closed door (45213's) is no Open Drawer target."""
+    if not task.has_target:
+        return True
+    links = {j.child for j in desc.target_joints(task.target_joint)}
+    if not links:
+        return False
+    world = CabinetWorld(desc, SceneConfig(render=True))
+    camera = HeadCamera(world.scene, FRONT_VIEW)
+    camera.set_pose(sample_view(world, FRONT_VIEW, np.random.default_rng(0)))
+    ids = camera.capture().entity_ids
+    return any(int((ids == i).sum()) >= min_pixels for i, name in world.segmentation_ids().items() if name in links)
+
+
 def object_description(task: Task, seed: int, objects_dir: Path):
     """The generated object of ``task``'s family with generator seed ``seed``, written under ``objects_dir``."""
     return load_partnet_mobility(generate_object(GeneratorConfig(family=task.family), seed, objects_dir))
@@ -72,7 +98,7 @@ def setup_episode(task_name: str, episode: int, setup: EpisodeSetupConfig, domai
     """Build everything episode ``episode`` of task ``task_name`` (a name in ``robot.tasks.TASKS``) needs;
     ``belief_builder(world, camera, rng) -> KinematicBelief`` replaces the oracle (the detector path supplies
     one); ``grasp_scorer(frame, belief) -> (N,)`` biases the pulls' grasps (the affordance model);
-    ``object_folder``: the episode's object (a belief file's) instead of the generated one."""
+    ``object_folder``: the episode's object (a belief file's, or a real-size copy) instead of the generated one."""
     task = get_task(task_name)
     desc = (object_description(task, setup.object_seed + episode, objects_dir) if object_folder is None
             else load_partnet_mobility(object_folder))
@@ -87,8 +113,8 @@ def setup_episode(task_name: str, episode: int, setup: EpisodeSetupConfig, domai
     names = candidate_link_names(world, frame, belief)
     target_name, target = None, 0
     if task.has_target:
-        kinds = {j.child: ("revolute" if j.type == "continuous" else j.type) for j in desc.movable_joints}
-        options = [(k, n) for k, n in enumerate(names) if kinds.get(n) == task.target_joint]
+        targets = {j.child for j in desc.target_joints(task.target_joint)}  # no knobs, buttons or racks
+        options = [(k, n) for k, n in enumerate(names) if n in targets]
         if not options:
             raise PerceptionMiss(f"{desc.name}: no candidate link covers a {task.target_joint} link ({names})")
         covered = sorted({n for _, n in options})

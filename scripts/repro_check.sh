@@ -19,7 +19,7 @@ case "$what" in
     for r in a b; do
       python -m pipeline.train_detector dataset=$D/render/repro_train out_dir=$root/repro_$r train.steps=$steps progress=false
       ck=$(printf "%s/repro_%s/checkpoints/step_%07d.pt" "$root" "$r" "$steps")
-      python -m pipeline.eval_detector checkpoint=$ck dataset=$D/render/repro_heldout out_dir=$root/repro_$r/eval real_assets=[] progress=false
+      python -m pipeline.eval_detector checkpoint=$ck dataset=$D/render/repro_heldout out_dir=$root/repro_$r/eval real=null progress=false
     done ;;
   affordance)
     for r in a b; do

@@ -2,7 +2,7 @@
 # subfolder holding a mobility.urdf, optionally only object.ids=[...]). Each is used through a real-size copy
 # under objects_dir/real (perception/assets/real_size.py): scaled to its category's typical height (or
 # object.height / object.scale), standing on the floor, weighing object.mass kg in all.
-name: ${basename:${object.path},${object.root}}
+name: ${basename:${.path},${.root}}
 source: partnet_mobility
 path: null
 root: null

@@ -1,6 +1,7 @@
-"""Sharded, resumable collection of pull interactions on generated objects (Where2Act-style data).
+"""Sharded, resumable collection of pull interactions on generated or real objects (Where2Act-style data).
 
-Object i of a job is the generator's object ``object_seed + i`` and goes to shard ``i % num_shards``; its
+Object i of a job is the generator's object ``object_seed + i``, or the real-size copy of real folder
+``folders[i]`` (``perception.dataset.object_source``), and goes to shard ``i % num_shards``; its
 joint configurations, views and sampled pixels come from ``SeedSequence(seed).spawn(num_objects)[i]``,
 so a shard's content does not depend on which other shards ran. Each frame stores the RGB-D view, the
 link mask, the movable-pixel mask and ``pixels`` sampled interactions per primitive on movable links
@@ -9,7 +10,6 @@ simulation; the trainer uses those pixels as free negatives).
 """
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,11 +17,12 @@ from pathlib import Path
 import numpy as np
 
 from perception.affordance.interactions import PRIMITIVES, PullConfig, execute_pull, pull_direction, surface_normals
-from perception.assets.generator import generate_object
 from perception.assets.layout import GeneratorConfig
 from perception.assets.loader import load_partnet_mobility
+from perception.assets.real_size import RealSizeConfig
 from perception.config_checks import check_at_least, check_unit_interval
 from perception.dataset.annotate import link_index_lut, link_mask
+from perception.dataset.object_source import check_real_set, job_dict, job_folder, real_fields_from_dict
 from perception.dataset.shards import write_shard
 from perception.world.camera import CameraConfig, HeadCamera
 from perception.world.scene import CabinetWorld, SceneConfig
@@ -41,7 +42,12 @@ class InteractionJob:
     num_shards: int = 4
     seed: int = 0
     object_seed: int = 0
-    generator: GeneratorConfig = GeneratorConfig()
+    generator: GeneratorConfig | None = GeneratorConfig()
+    """Generated objects; None with ``folders``."""
+    folders: tuple[str, ...] | None = None
+    """A real set: object i is the real-size copy of ``folders[i]`` (``num_objects`` = their count)."""
+    real_size: RealSizeConfig = RealSizeConfig()
+    """How a real set's copies are sized and weighed (unused without ``folders``)."""
     scene: SceneConfig = SceneConfig()
     camera: CameraConfig = CameraConfig()
     pull: PullConfig = PullConfig()
@@ -50,12 +56,18 @@ class InteractionJob:
         check_at_least(self, 1, "num_objects", "configs", "pixels", "num_shards")
         check_at_least(self, 0, "seed", "object_seed")
         check_unit_interval(self, "open_probability")
+        check_real_set(self)
 
     def shard_objects(self, shard: int) -> list[int]:
         return [i for i in range(self.num_objects) if i % self.num_shards == shard]
 
+    def object_folder(self, i: int, objects_dir: Path) -> Path:
+        """Object ``i``'s folder under ``objects_dir`` (generated, or a real-size copy)."""
+        return job_folder(self, i, objects_dir)
+
     def as_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        """The manifest's config (``object_source.job_dict``: a job without a real set as before)."""
+        return job_dict(self)
 
 
 @dataclass
@@ -87,7 +99,7 @@ class SceneView:
 
 def scene_views(job: InteractionJob, i: int, objects_dir: Path, rng: np.random.Generator) -> Iterator[SceneView]:
     """The ``job.configs`` views of object ``i`` (world state set for each while it is yielded)."""
-    desc = load_partnet_mobility(generate_object(job.generator, job.object_seed + i, objects_dir))
+    desc = load_partnet_mobility(job.object_folder(i, objects_dir))
     world = CabinetWorld(desc, job.scene)
     camera = HeadCamera(world.scene, job.camera)
     lut = link_index_lut(desc, world.segmentation_ids())
@@ -152,8 +164,10 @@ def view_rng(job: InteractionJob, i: int) -> np.random.Generator:
 def job_from_dict(d: dict) -> InteractionJob:
     """``InteractionJob`` from ``as_dict()`` output (a manifest's ``config``)."""
     t = lambda cls, v: cls(**{k: tuple(x) if isinstance(x, list) else x for k, x in v.items()})  # noqa: E731
-    return InteractionJob(**(d | {"generator": t(GeneratorConfig, d["generator"]), "scene": t(SceneConfig, d["scene"]),
-                                  "camera": t(CameraConfig, d["camera"]), "pull": t(PullConfig, d["pull"])}))
+    generator = None if d.get("generator") is None else t(GeneratorConfig, d["generator"])
+    return InteractionJob(**(d | {"generator": generator, "scene": t(SceneConfig, d["scene"]),
+                                  "camera": t(CameraConfig, d["camera"]), "pull": t(PullConfig, d["pull"])}
+                             | real_fields_from_dict(d)))
 
 
 def interactions_of(job: InteractionJob) -> int:

@@ -1,4 +1,5 @@
-"""Objects generated, loaded and their meshes read on a background thread while the one before renders."""
+"""Objects generated (or real-size copies prepared), loaded and their meshes read on a background thread
+while the one before renders."""
 from __future__ import annotations
 
 from concurrent.futures import Future, ThreadPoolExecutor
@@ -14,8 +15,8 @@ class ObjectPrefetch:
     order) on one thread, at most ``ahead`` objects before the one asked for; ``self(i)`` waits for object
     i's (description, meshes) (``CabinetWorld(desc, config, meshes)``).
 
-    Generation is deterministic and atomic (temporary folder + rename), so generating early changes no file;
-    ``close`` drops what was not started and waits for what was."""
+    Generation and real-size copies are deterministic and atomic (temporary folder + rename), so making them
+    early changes no file; ``close`` drops what was not started and waits for what was."""
 
     def __init__(self, job, indices: list[int], objects_dir: Path, ahead: int = 1) -> None:
         self._job, self._indices, self._dir, self._ahead = job, list(indices), Path(objects_dir), ahead

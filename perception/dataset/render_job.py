@@ -1,13 +1,13 @@
 """The render (dataset) job: N objects x C joint configurations x V views, split into shards.
 
 Object i goes to shard ``i % num_shards``. Object i is the generator's object of seed ``object_seed + i``
-(so ``object.seed`` alone fixes an object), or the given real folder. Its joint configurations and
+(so ``object.seed`` alone fixes an object), the real-size copy of real folder ``folders[i]``
+(``perception.dataset.object_source``), or the one given ``folder`` as it is. Its joint configurations and
 views come from ``SeedSequence(seed).spawn(num_objects)[i]``, so a shard's content does not depend on
 which other shards ran, nor in which process.
 """
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -17,14 +17,15 @@ import numpy as np
 import sapien
 
 from perception.assets.description import ObjectDescription
-from perception.assets.generator import generate_object
 from perception.assets.kinematics import joint_axes
 from perception.assets.layout import GeneratorConfig
 from perception.assets.loader import load_partnet_mobility
+from perception.assets.real_size import RealSizeConfig
 from perception.config_checks import check_at_least, check_unit_interval
 from perception.dataset.annotate import link_index_lut, link_mask, movable_link_annotations
 from perception.dataset.coco import coco_document
 from perception.dataset.laps import Laps
+from perception.dataset.object_source import check_real_set, job_dict, job_folder
 from perception.dataset.shards import ShardWriter, write_shard
 from perception.world.camera import CameraConfig, HeadCamera
 from perception.world.scene import CabinetWorld, SceneConfig
@@ -46,9 +47,13 @@ class RenderJob:
     seed: int = 0
     object_seed: int = 0
     generator: GeneratorConfig | None = GeneratorConfig()
-    """Generated objects; None when ``folder`` is given."""
+    """Generated objects; None when ``folder`` or ``folders`` is given."""
     folder: str | None = None
-    """A real PartNet-Mobility folder rendered instead of generated objects."""
+    """A real PartNet-Mobility folder rendered as it is (``num_objects`` 1) instead of generated objects."""
+    folders: tuple[str, ...] | None = None
+    """A real set: object i is the real-size copy of ``folders[i]`` (``num_objects`` = their count)."""
+    real_size: RealSizeConfig = RealSizeConfig()
+    """How a real set's copies are sized and weighed (unused without ``folders``)."""
     scene: SceneConfig = SceneConfig()
     camera: CameraConfig = CameraConfig()
 
@@ -56,6 +61,7 @@ class RenderJob:
         check_at_least(self, 1, "num_objects", "configs", "views", "num_shards")
         check_at_least(self, 0, "seed", "object_seed")
         check_unit_interval(self, "open_probability")
+        check_real_set(self)
 
     def shard_objects(self, shard: int) -> list[int]:
         return [i for i in range(self.num_objects) if i % self.num_shards == shard]
@@ -63,10 +69,11 @@ class RenderJob:
     def object_folder(self, i: int, objects_dir: Path) -> Path:
         if self.folder is not None:
             return Path(self.folder)
-        return generate_object(self.generator, self.object_seed + i, objects_dir)
+        return job_folder(self, i, objects_dir)
 
     def as_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        """The manifest's config (``object_source.job_dict``: a job without a real set as before)."""
+        return job_dict(self)
 
 
 def _frame_arrays(n: int, h: int, w: int) -> dict[str, np.ndarray]:

@@ -11,6 +11,7 @@ from perception.belief.coverage import CoverageConfig
 from perception.belief.detector_source import DetectorBeliefConfig
 import pipeline.belief  # noqa: F401  (registers the belief schema)
 import pipeline.belief_coverage  # noqa: F401,E402  (registers the coverage schema)
+import pipeline.eval_detector  # noqa: F401  (registers the detector evaluation schema)
 import pipeline.plan  # noqa: F401  (registers the plan schema)
 from pipeline.schemas import detector_belief_config
 
@@ -48,6 +49,21 @@ def test_coverage_defaults():
 def test_real_object_group_composes():
     cfg = compose_stage("belief", "object=partnet_mobility", "object.path=/somewhere/41083")
     assert cfg.object.source == "partnet_mobility" and cfg.out_dir.endswith("41083_seed100000")
+    cfg = compose_stage("belief", "object=real_val", "object.ids=[40147]")
+    assert cfg.object.name == "real_val" and list(cfg.object.ids) == [40147] and cfg.object.root == cfg.paths.assets_dir
+
+
+def test_a_second_real_set_mounts_as_real():
+    """``object@real``: none by default in the coverage study, ``real_val`` by default in the detector evaluation
+    (``real=null`` drops it); the group's name follows the mounted node's own path/root."""
+    assert compose_stage("belief_coverage").real is None
+    cfg = compose_stage("belief_coverage", "object@real=real_val", "real.ids=[40147,46197]")
+    assert cfg.object.name == "mixed" and cfg.real.name == "real_val" and list(cfg.real.ids) == [40147, 46197]
+    evaluate = compose_stage("eval_detector", "checkpoint=/runs/a/checkpoints/step_0000001.pt")
+    assert evaluate.real.name == "real_val" and evaluate.real.source == "partnet_mobility"
+    assert compose_stage("eval_detector", "checkpoint=/c.pt", "real=null").real is None
+    one = compose_stage("eval_detector", "checkpoint=/c.pt", "object@real=partnet_mobility", "real.path=/x/41083")
+    assert one.real.name == "41083" and one.real.root is None
 
 
 @pytest.mark.parametrize("typo", ["detector.belief.num_particle=3", "detector.noise.image_sd=0.1", "view=2",

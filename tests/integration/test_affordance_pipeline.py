@@ -105,6 +105,36 @@ def test_collect_train_eval_stages(tmp_path, renderer):
     assert (Path(ecfg.out_dir) / "heatmap_000.png").is_file()
 
 
+def test_collect_and_eval_on_a_real_object(tmp_path, renderer, real_asset):
+    """One real object (its real-size copy, on the floor) through collect, and eval replaying its views;
+    eval's ``object`` group must name the dataset's objects."""
+    from hydra import compose, initialize_config_dir
+
+    from pipeline import collect_interactions, eval_affordance, train_affordance
+    from pipeline.validate import ConfigError
+
+    real = ["object=partnet_mobility", f"object.path={real_asset('24644')}"]
+    common = real + ["configs=1", "pixels=2", "camera.width=32", "camera.height=32", "open_probability=1.0"]
+    data = tmp_path / "data"
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+        collected = collect_interactions.run(compose(config_name="collect_interactions",
+                                                     overrides=common + [f"out_dir={data}", "progress=false"]))
+        manifest = collected["manifest"]
+        assert collected["interactions"] == 4 and manifest["objects"] == ["24644"] and manifest["num_shards"] == 1
+        assert [p.name.split("-")[0] for p in (data / "objects" / "real").iterdir()] == ["24644"]
+        again = collect_interactions.run(compose(config_name="collect_interactions",
+                                                 overrides=common + [f"out_dir={data}", "progress=false"]))
+        assert again["collected"] == [] and again["interactions"] == 0
+        summary = train_affordance.run(compose(config_name="train_affordance", overrides=[
+            "model.base_channels=4", "model.levels=3", "model.image_size=32", f"dataset={data}",
+            f"out_dir={tmp_path / 'run'}", "train.steps=1", "train.batch_size=1", "progress=false"]))
+        evaluate = ["heatmap_frames=0", "progress=false", f"checkpoint={summary['checkpoint']}", f"dataset={data}"]
+        with pytest.raises(ConfigError, match="object=drawers: dataset=.* holds other objects"):
+            eval_affordance.run(compose(config_name="eval_affordance", overrides=evaluate + ["object=drawers"]))
+        results = eval_affordance.run(compose(config_name="eval_affordance", overrides=evaluate + real))
+    assert results["label_agreement"] == 1.0, "the replayed real views reproduce the stored labels"
+
+
 def test_affordance_resume_is_exact(tmp_path, renderer):
     from perception.affordance.collect import InteractionJob, collect_shard
     from perception.affordance.model import UNetConfig

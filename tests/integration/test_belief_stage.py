@@ -1,4 +1,4 @@
-"""The belief and coverage stages end to end in SAPIEN, on a held-out generated object and a real asset.
+"""The belief and coverage stages end to end in SAPIEN, on held-out generated objects and real sets.
 
 The detector is a randomly initialised slim model (64 px, score threshold 0) saved as a checkpoint: CI has
 no trained one. It checks the machinery (M particles with every field, files written, clear errors), not
@@ -93,14 +93,27 @@ def test_belief_stage_on_a_held_out_generated_object(checkpoint, tmp_path):
     assert other.meta["config_hash"] == belief.meta["config_hash"]  # out_dir and draw are not part of it
 
 
-def test_belief_stage_on_a_real_asset(checkpoint, tmp_path, real_asset):
+def test_belief_stage_on_a_real_set(checkpoint, tmp_path, real_asset):
+    """A real set of 2: one belief file each, in set order, of the real-size copy the plan stage loads."""
+    from perception.assets.loader import load_partnet_mobility
+    from perception.belief.belief_file import load_belief_file
     from pipeline import belief as stage
 
-    folder = real_asset("24644")
-    stage.run(compose("belief", f"detector.checkpoint={checkpoint}", f"out_dir={tmp_path}", "object=partnet_mobility",
-                      f"object.path={folder}", "draw=false", *SMALL))
-    belief = check_belief_file(tmp_path / "belief_000.npz", 16)
-    assert belief.meta["object"]["source"] == "partnet_mobility" and belief.meta["object"]["name"] == "24644"
+    root = real_asset("24644").parent
+    real_asset("46197")
+    result = stage.run(compose("belief", f"detector.checkpoint={checkpoint}", f"out_dir={tmp_path / 'out'}",
+                               f"objects_dir={tmp_path / 'objects'}", "object=partnet_mobility", f"object.root={root}",
+                               "object.ids=[24644,46197]", "draw=false", *SMALL))
+    assert [Path(b).name for b in result["beliefs"]] == ["belief_000.npz", "belief_001.npz"]
+    for k, asset in enumerate(["24644", "46197"]):
+        belief = check_belief_file(tmp_path / "out" / f"belief_00{k}.npz", 16)
+        obj = belief.meta["object"]
+        assert obj["source"] == "partnet_mobility" and obj["name"] == root.name and obj["seed"] == 100000 + k
+        assert obj["id"] == asset and obj["real_folder"] == str(real_asset(asset).resolve())
+        folder = Path(obj["folder"])
+        assert folder.parent == tmp_path / "objects" / "real" and folder.name.startswith(f"{asset}-")
+        loaded = load_belief_file(tmp_path / "out" / f"belief_00{k}.npz")
+        assert loaded.object_folder == folder and load_partnet_mobility(folder).placement.on_floor
 
 
 def test_missing_checkpoint_and_wrong_camera_size_are_clear_errors(checkpoint, tmp_path):
@@ -138,7 +151,30 @@ def test_coverage_stage_writes_coverage_json(checkpoint, tmp_path):
     assert summary["fractions"]["0.0"]["covered_by_geometry"] == 0.0
     link = written["heldout"]["objects"][0]["links"][0]
     assert link["type"] == "prismatic" and set(link["by_fraction"]) == {"0.5", "0.0"}
-    assert result["heldout"]["summary"] == summary
+    assert result["heldout"]["summary"] == summary and "real" not in written
+
+
+def test_coverage_stage_on_a_real_set(checkpoint, tmp_path, real_asset):
+    """A generated part and a mounted real set (object@real) in one run, then the real set as the object group:
+    the same real object, seed and record either way."""
+    from pipeline import belief_coverage
+
+    folder = real_asset("24644")
+    common = [f"detector.checkpoint={checkpoint}", f"objects_dir={tmp_path / 'objects'}", "compare_fractions=[0.0]",
+              *SMALL]
+    both = belief_coverage.run(compose("belief_coverage", *common, f"out_dir={tmp_path / 'both'}", "num_objects=1",
+                                       "object=drawers", "object@real=partnet_mobility", f"real.root={folder.parent}",
+                                       "real.ids=[24644]"))
+    assert both["heldout"]["summary"]["objects"] == 1 and both["real"]["summary"]["objects"] == 1
+    record = both["real"]["objects"][0]
+    assert record["object"] == "24644" and record["object_seed"] == 100000
+    assert Path(record["folder"]).parent == tmp_path / "objects" / "real"
+    assert [link["type"] for link in record["links"]] == ["prismatic"]  # its one drawer
+    alone = belief_coverage.run(compose("belief_coverage", *common, f"out_dir={tmp_path / 'alone'}",
+                                        "object=partnet_mobility", f"object.path={folder}"))
+    assert "heldout" not in alone and alone["real"]["object"] == "24644"
+    strip = lambda r: {k: v for k, v in r.items() if k != "seconds"}  # noqa: E731
+    assert strip(alone["real"]["objects"][0]) == strip(record)
 
 
 def test_plan_stage_builder_keeps_the_camera_where_it_was(checkpoint, tmp_path):
@@ -186,10 +222,10 @@ def test_plan_stage_plans_on_the_belief_stages_files(checkpoint, tmp_path):
     tiny = [f"belief={tmp_path / 'beliefs'}", "solver=pomcp", "solver.num_sims=10", "domain.max_steps=2",
             "draw_episodes=0", "progress=false", f"objects_dir={tmp_path / 'plan_objects'}",
             f"out_dir={tmp_path / 'plan'}"]
-    with pytest.raises(ValueError, match="holds 1 belief files but episodes=2"):
-        plan.run(compose("plan", "episodes=2", *tiny))
-    results = plan.run(compose("plan", "episodes=1", *tiny))
-    record = json.loads((tmp_path / "plan" / "episodes.jsonl").read_text().splitlines()[0])
-    assert results["belief"] == str(tmp_path / "beliefs") and results["episodes"] == 1
-    assert record["perception_miss"] or (record["object"] == "drawers_100000" and record["num_particles"] == 16)
+    results = plan.run(compose("plan", "episodes=2", *tiny))  # one file: both episodes cycle over it
+    records = [json.loads(line) for line in (tmp_path / "plan" / "episodes.jsonl").read_text().splitlines()]
+    assert results["belief"] == str(tmp_path / "beliefs") and results["episodes"] == 2
+    for record in records:
+        assert record["object"] == "drawers_100000"
+        assert record["perception_miss"] or record["num_particles"] == 16
     assert not (tmp_path / "plan_objects").exists()  # the file's object, none generated

@@ -156,13 +156,13 @@ def test_stages_train_then_eval_write_metrics(tiny_dataset, tmp_path):
             "train.image_every=0", "train.min_pixels=4", "progress=false", *model])
         summary = train_detector.run(cfg)
         ecfg = compose(config_name="eval_detector", overrides=[
-            f"checkpoint={summary['checkpoint']}", f"dataset={tiny_dataset}", "real_assets=[]", "min_pixels=4",
+            f"checkpoint={summary['checkpoint']}", f"dataset={tiny_dataset}", "real=null", "min_pixels=4",
             "progress=false"])
         assert ecfg.out_dir == str(tmp_path / "run" / "eval" / "step_0000001.pt_") + tiny_dataset.name
         result = eval_detector.run(ecfg)
         # a list of splits: scored one by one and pooled (the same frames twice pool to the same mAP)
         pcfg = compose(config_name="eval_detector", overrides=[
-            f"checkpoint={summary['checkpoint']}", f"dataset=[{tiny_dataset},{tiny_dataset}]", "real_assets=[]",
+            f"checkpoint={summary['checkpoint']}", f"dataset=[{tiny_dataset},{tiny_dataset}]", "real=null",
             "min_pixels=4", "progress=false"])
         assert pcfg.out_dir.endswith(f"step_0000001.pt_{tiny_dataset.name}+{tiny_dataset.name}")
         pooled = eval_detector.run(pcfg)
@@ -173,6 +173,31 @@ def test_stages_train_then_eval_write_metrics(tiny_dataset, tmp_path):
     assert pooled["heldout"]["PDet"] == pytest.approx(result["heldout"]["PDet"])
     assert list(pooled["heldout_splits"].values())[0] == result["heldout"]
     assert (tmp_path / "run" / "train_config.yaml").is_file()
+
+
+def test_eval_stage_scores_a_real_set(tiny_dataset, tmp_path, real_asset):
+    """``real`` (the object group): each real object's real-size copy rendered once (cached), scored and pooled."""
+    from hydra import compose, initialize_config_dir
+
+    from perception.detector.train import train_detector
+    from pipeline import eval_detector
+
+    folder = real_asset("24644")
+    cfg = TrainConfig(steps=1, batch_size=1, checkpoint_every=1, image_every=0, min_pixels=4)
+    summary = train_detector(tiny_dataset, tmp_path / "run", TINY, cfg, progress=False)
+    overrides = [f"checkpoint={summary['checkpoint']}", f"dataset={tiny_dataset}", "min_pixels=4", "progress=false",
+                 "object@real=partnet_mobility", f"real.root={folder.parent}", "real.ids=[24644]", "real_configs=1",
+                 "real_views=2", f"real_dir={tmp_path / 'real'}", f"out_dir={tmp_path / 'eval'}"]
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+        assert compose(config_name="eval_detector", overrides=overrides[:1]).real.name == "real_val"  # the default
+        result = eval_detector.run(compose(config_name="eval_detector", overrides=overrides))
+    copy = Path(result["real_set"]["folders"][0])
+    assert result["real_set"]["ids"] == ["24644"] and copy.parent == tmp_path / "real" / "objects" / "real"
+    assert set(result["real"]) == {"pooled", "pooled_head_only", "24644"}
+    assert {"PDet", "M", "MA", "MAO"} <= set(result["real"]["24644"]) and result["real"]["24644"]["parts"] >= 1
+    rendered = json.loads((tmp_path / "real" / f"{copy.name}_64px_fov60" / "manifest.json").read_text())  # data's fov
+    assert rendered["frames"] == 2 and rendered["config"]["folder"] == str(copy)
+    assert json.loads((tmp_path / "eval" / "metrics.json").read_text())["real"] == result["real"]
 
 
 def test_predict_samples_are_seeded(tiny_dataset):

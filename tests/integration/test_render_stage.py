@@ -1,4 +1,5 @@
-"""The render stage: shards, manifest, COCO JSON, resume after a kill, a real folder through the same stage."""
+"""The render stage: shards, manifest, COCO JSON, resume after a kill, a real folder and a real set through
+the same stage."""
 from __future__ import annotations
 
 import json
@@ -91,7 +92,28 @@ def test_real_folder_through_the_same_stage(tmp_path, renderer, real_asset):
                        f"out_dir={tmp_path}"]))
     assert result["frames"] == 2
     manifest = json.loads((tmp_path / "manifest.json").read_text())
-    assert manifest["objects"] == ["partnet_74b8222078ba776c661673811de66400"] and manifest["complete"]
+    assert manifest["objects"] == ["24644"] and manifest["complete"], "its real-size copy, named by its id"
+
+
+def test_real_set_renders_every_object_and_resumes(tmp_path, renderer, real_asset):
+    from pipeline.render import run
+
+    root = real_asset("24644").parent
+    real_asset("7128")
+    overrides = ["object=partnet_mobility", f"object.root={root}", "object.ids=[24644,7128]", "configs=1", "views=1",
+                 "num_shards=3", "progress=false", f"out_dir={tmp_path}"]
+    first = run(_cfg(overrides))
+    manifest = json.loads((tmp_path / "manifest.json").read_text())
+    assert first["frames"] == 2 and first["rendered"] == [0, 1], "2 objects: 2 shards, not 3"
+    assert manifest["objects"] == ["24644", "7128"] and manifest["complete"] and manifest["num_shards"] == 2
+    for shard, name in enumerate(["24644", "7128"]):
+        frames = json.loads((tmp_path / "shards" / f"shard_{shard:05d}" / "annotations.json").read_text())["frames"]
+        folder = Path(frames[0]["object_folder"])
+        assert frames[0]["object"] == name and folder.parent == tmp_path / "objects" / "real"
+        assert json.loads((folder / "strug.json").read_text())["on_floor"], "the real-size copy stands on the floor"
+    again = run(_cfg(overrides))
+    assert again["rendered"] == [] and again["skipped"] == [0, 1] and again["frames"] == 0
+    assert json.loads((tmp_path / "manifest.json").read_text()) == manifest
 
 
 def test_override_typo_fails_clearly():

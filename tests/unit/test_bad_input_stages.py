@@ -31,6 +31,14 @@ def compose_stage(stage: str, overrides: list[str]):
         return compose(stage, overrides=overrides)
 
 
+def one_frame_dataset(root: Path) -> Path:
+    """A manifest that passes ``read_manifest`` (1 frame; never loaded: the row fails first)."""
+    root.mkdir(parents=True)
+    (root / "manifest.json").write_text(json.dumps({"config_hash": "x", "complete": True, "frames": 1,
+                                                    "shards": [{"index": 0, "path": "shards/shard_00000"}]}))
+    return root
+
+
 def empty_dataset(root: Path) -> Path:
     """A stage dataset whose one complete shard holds 0 frames (what render views=0 used to write)."""
     (root / "shards" / "shard_00000").mkdir(parents=True)
@@ -54,6 +62,33 @@ ROWS = [
     ("render", ["num_shards=2", "shard=2"], ValueError, r"shard=2: must be in 0\.\.1"),
     ("render", ["object=partnet_mobility", "object.path={tmp}/nothing"], ValueError,
      r"object\.path=.*nothing: not a PartNet-Mobility folder"),
+    # real object sets (the object group): a root without objects, an unknown id, both path and root
+    ("render", ["object=partnet_mobility", "object.root={tmp}"], ValueError,
+     r"object\.root=.*: no subfolder holds a mobility\.urdf"),
+    ("render", ["object=partnet_mobility", "object.root={tmp}/nowhere"], ValueError, r"object\.root=.*nowhere: no such"),
+    ("render", ["object=partnet_mobility", "object.root={tmp}", "object.ids=[99999]"], ValueError,
+     r"object\.ids \(99999 under object\.root=.*\)=.*99999: not a PartNet-Mobility folder"),
+    ("render", ["object=partnet_mobility", "object.path={tmp}", "object.root={tmp}"], ValueError,
+     r"object\.path=.*, object\.root=.*: give exactly one"),
+    ("render", ["object=partnet_mobility"], ValueError, r"object\.path=None, object\.root=None: give exactly one"),
+    ("render", ["object=partnet_mobility", "object.root={tmp}/real", "object.height=0"], ValueError,
+     r"object: RealSizeConfig\.height=0\.0: must be > 0"),
+    ("collect_interactions", ["object=partnet_mobility", "object.root={tmp}"], ValueError,
+     r"object\.root=.*: no subfolder holds a mobility\.urdf"),
+    ("collect_interactions", ["object=partnet_mobility", "object.root={tmp}", "object.ids=[99999]"], ValueError,
+     r"object\.ids \(99999 under object\.root="),
+    ("collect_interactions", ["object=partnet_mobility", "object.path={tmp}", "object.root={tmp}"], ValueError,
+     r"give exactly one"),
+    ("collect_interactions", ["object=partnet_mobility", "object.path={tmp}/nothing"], ValueError,
+     r"object\.path=.*nothing: not a PartNet-Mobility folder"),
+    ("collect_interactions", ["object=partnet_mobility", "object.path={tmp}/real/1", "object.ids=[1]"], ValueError,
+     r"object\.ids=\[1\]: only with object\.root"),
+    ("collect_interactions", ["object=partnet_mobility", "object.root={tmp}/real", "object.source=bogus"], ValueError,
+     r"object\.source='bogus'"),
+    ("eval_affordance", ["checkpoint={tmp}/fake.pt", "dataset={tmp}/one", "object=partnet_mobility",
+                         "object.root={tmp}/real"], ValueError, r"object=real: dataset=.*one holds other objects"),
+    ("eval_affordance", ["checkpoint={tmp}/fake.pt", "dataset={tmp}/one", "object=partnet_mobility",
+                         "object.root={tmp}", "object.ids=[99999]"], ValueError, r"object\.ids \(99999 under object\.root="),
     ("collect_interactions", ["num_objects=-2"], ValueError, r"InteractionJob\.num_objects=-2"),
     ("collect_interactions", ["num_objects=0", "progress=false"], ValueError, r"InteractionJob\.num_objects=0"),
     ("collect_interactions", ["pixels=0"], ValueError, r"InteractionJob\.pixels=0"),
@@ -72,12 +107,24 @@ ROWS = [
     ("belief", ["detector.checkpoint={tmp}/no.pt"], FileNotFoundError, r"detector\.checkpoint=.*no\.pt: no such file"),
     ("belief", ["detector.checkpoint=null"], ValueError, r"detector\.checkpoint=None"),
     ("belief", ["object=partnet_mobility", "object.path={tmp}"], ValueError, r"not a PartNet-Mobility folder"),
+    ("belief", ["object=partnet_mobility", "object.root={tmp}", "object.ids=[99999]"], ValueError,
+     r"object\.ids \(99999 under object\.root=.*: not a PartNet-Mobility folder"),
+    ("belief", ["object=partnet_mobility", "object.root={tmp}/real", "num_objects=2", "detector.checkpoint={tmp}/fake.pt"],
+     ValueError, r"num_objects=2: counts generated objects only; object=real is its 1 real object"),
     ("belief_coverage", ["num_objects=0"], ValueError, r"num_objects=0"),
     ("belief_coverage", ["compare_fractions=[2.0]", "detector.checkpoint={tmp}/fake.pt"], ValueError,
      r"geometric_fraction=2\.0 must be in \[0, 1\]"),
+    ("belief_coverage", ["object=partnet_mobility", "object.root={tmp}", "object.ids=[99999]"], ValueError,
+     r"object\.ids \(99999 under object\.root="),
+    ("belief_coverage", ["object@real=partnet_mobility", "real.root={tmp}", "real.ids=[99999]",
+                         "detector.checkpoint={tmp}/fake.pt"], ValueError, r"real\.ids \(99999 under real\.root="),
+    ("belief_coverage", ["object=partnet_mobility", "object.root={tmp}/real", "object@real=partnet_mobility",
+                         "real.root={tmp}/real", "detector.checkpoint={tmp}/fake.pt"], ValueError,
+     r"real=real: object=real is already a real set"),
     ("eval_detector", ["checkpoint={tmp}/no.pt", "dataset={tmp}/missing"], ValueError, r"dataset=.*missing: no such"),
-    ("eval_detector", ["checkpoint={tmp}/no.pt", "dataset={tmp}/empty", "real_assets=[]"], ValueError,
-     r"hold 0 frames"),
+    ("eval_detector", ["checkpoint={tmp}/no.pt", "dataset={tmp}/empty", "real=null"], ValueError, r"hold 0 frames"),
+    ("eval_detector", ["checkpoint={tmp}/no.pt", "dataset={tmp}/one", "object@real=partnet_mobility", "real.root={tmp}",
+                       "real.ids=[99999]"], ValueError, r"real\.ids \(99999 under real\.root=.*real=null skips"),
     ("eval_detector", ["checkpoint={tmp}/no.pt", "dataset=[]"], ValueError, r"dataset=\[\]"),
     ("eval_affordance", ["checkpoint={tmp}/no.pt", "dataset={tmp}/missing"], ValueError,
      r"pipeline\.collect_interactions"),
@@ -103,6 +150,9 @@ ROWS = [
 @pytest.mark.parametrize("stage,overrides,error,match", ROWS, ids=[f"{r[0]}:{' '.join(r[1])}" for r in ROWS])
 def test_bad_setting_fails_before_any_work(tmp_path, stage, overrides, error, match):
     empty_dataset(tmp_path / "empty")
+    one_frame_dataset(tmp_path / "one")
+    (tmp_path / "real" / "1").mkdir(parents=True)  # a real set of one folder (only its mobility.urdf is checked)
+    (tmp_path / "real" / "1" / "mobility.urdf").write_text("")
     (tmp_path / "fake.pt").write_bytes(b"")  # a checkpoint path that exists (never loaded: the row fails first)
     out = tmp_path / "out"
     out_key = "out" if stage == "preview" else "out_dir"
