@@ -1,7 +1,9 @@
 # The main job (pipeline/run.py): assets -> render -> train detector -> collect interactions -> train affordance
 # -> belief -> plan, each stage the stage's own command with the overrides below (plus the links between them).
 # The embedded default is CPU-sized (minutes on 2 cores): small data, short trainings, a few planned episodes;
-# such tiny models are weak, and the README's results come from the full runs (larger stages.* overrides).
+# such tiny models are weak, and the README's results come from the full runs: experiment=run_full sets the
+# documented full sizes and device=cuda (conf/experiment/run_full.yaml). Each stages.<name> list replaces the
+# one below. The run ends with <out_dir>/report.html (one self-contained page) and summary.json.
 defaults:
   - run_schema
   - paths: default

@@ -1,18 +1,21 @@
 """The main job: assets -> render -> train detector -> collect interactions -> train affordance -> belief -> plan.
 
     python -m pipeline.run                         # the embedded small default (minutes on 2 CPU cores)
+    python -m pipeline.run experiment=run_full     # the README's full sizes on a GPU (conf/experiment/run_full.yaml)
     python -m pipeline.run task=open_door planner=pomcpow
     python -m pipeline.run object=real_val                # belief and plan on the real validation objects
 
 Every stage is the stage's own command (``pipeline.render``, ``pipeline.train_detector``, ...) composed with
-the overrides under ``stages.<name>`` plus the links to the stages before it. A stage's output folder is
-``data/pipeline/<stage>_<hash>`` with the hash of its resolved config (upstream folders included, so a
-change upstream rebuilds everything after it); a folder holding ``stage_complete.json`` is reused as it is,
-and an interrupted stage resumes inside its folder (shards, checkpoints, episodes are all resumable).
-The belief stage observes ``object`` (an object group: the task's generated family by default, or real
-objects such as ``real_val``), and the plan stage plans on its output folder (``belief=<folder>``: episode
-e on the e-th, cycling, of the belief files whose object has a link the task may target).
-Ends with ``summary.json`` (per stage: seconds or reused; the plan's success, return, steps) and prints it.
+the overrides under ``stages.<name>`` plus the links to the stages before it (``stage_overrides``). A stage's
+output folder is ``data/pipeline/<stage>_<hash>`` with the hash of its resolved config (upstream folders
+included, so a change upstream rebuilds everything after it); a folder holding ``stage_complete.json`` is
+reused as it is, and an interrupted stage resumes inside its folder (shards, checkpoints, episodes are all
+resumable). The belief stage observes ``object`` (an object group: the task's generated family by default, or
+real objects such as ``real_val``), and the plan stage plans on its output folder (``belief=<folder>``:
+episode e on the e-th, cycling, of the belief files whose object has a link the task may target).
+Ends with ``report.html`` (pipeline/report.py: every stage's time and output, the belief pictures, each
+episode's actions, outcome and strip, pictures embedded) and ``summary.json`` (per stage: seconds or reused;
+the plan's success, return, steps; ``report``: the page's path), and prints both.
 """
 # No ``from __future__ import annotations``: Hydra reads the schema annotations at runtime.
 import dataclasses
@@ -79,46 +82,59 @@ def run_stage(name: str, config_name: str, overrides: list[str], root: Path, fn)
     return out, record
 
 
+STAGES = ("render", "train_detector", "collect_interactions", "train_affordance", "belief", "plan")
+"""In run order; each stage's config is conf/<name>.yaml."""
+
+
+def stage_overrides(cfg: DictConfig, name: str, up: dict[str, Path]) -> list[str]:
+    """Stage ``name``'s overrides: ``stages.<name>`` plus the links to ``up``, the folders of the stages before it."""
+    own = [str(v) for v in OmegaConf.to_container(cfg.stages, resolve=True).get(name, [])]
+    device = [f"device={cfg.device}"]
+    root = Path(cfg.out_dir)
+    if name == "train_detector":
+        return own + device + [f"dataset={up['render']}"]
+    if name == "train_affordance":
+        return own + device + [f"dataset={up['collect_interactions']}"]
+    if name == "belief":  # a real set: all of it
+        objects = [f"object={cfg.object}", "num_objects=1"] if cfg.object else [f"object={get_task(cfg.task).family}"]
+        return own + device + [f"detector.checkpoint={up['train_detector']}", *objects,
+                               f"objects_dir={root / 'belief_objects'}"]
+    if name == "plan":
+        return own + [f"task={cfg.task}", f"solver={cfg.planner}", f"belief={up['belief']}",
+                      f"affordance_checkpoint={up['train_affordance']}", f"device={cfg.device}",
+                      f"objects_dir={root / 'objects'}"]
+    return own
+
+
 def run(cfg: DictConfig) -> dict:
     from pipeline import belief, collect_interactions, plan, render, train_affordance, train_detector
+    from pipeline.report import write_report
 
     if cfg.planner not in SOLVERS:
         raise ConfigError(f"planner={cfg.planner}: unknown solver; valid solvers: {', '.join(sorted(SOLVERS))}")
+    get_task(cfg.task)  # an unknown task fails before any work
     root = Path(cfg.out_dir)
-    s = {k: list(v) for k, v in OmegaConf.to_container(cfg.stages, resolve=True).items()}
-    family = get_task(cfg.task).family
+    fns = {"render": render.run, "train_detector": train_detector.run, "collect_interactions": collect_interactions.run,
+           "train_affordance": train_affordance.run, "belief": belief.run, "plan": plan.run}
     summary: dict[str, Any] = {"task": cfg.task, "planner": cfg.planner, "stages": {}}
-    device = [f"device={cfg.device}"]
-    data, rec = run_stage("render", "render", s.get("render", []), root, render.run)
-    summary["stages"]["render"] = rec
-    ckpt, rec = run_stage("train_detector", "train_detector", s.get("train_detector", []) + device + [f"dataset={data}"],
-                          root, train_detector.run)
-    summary["stages"]["train_detector"] = rec
-    inter, rec = run_stage("collect_interactions", "collect_interactions", s.get("collect_interactions", []), root,
-                           collect_interactions.run)
-    summary["stages"]["collect_interactions"] = rec
-    aff, rec = run_stage("train_affordance", "train_affordance",
-                         s.get("train_affordance", []) + device + [f"dataset={inter}"], root, train_affordance.run)
-    summary["stages"]["train_affordance"] = rec
-    objects = [f"object={cfg.object}", "num_objects=1"] if cfg.object else [f"object={family}"]  # a real set: all of it
-    bel, rec = run_stage("belief", "belief", s.get("belief", []) + device + [
-        f"detector.checkpoint={ckpt}", *objects, f"objects_dir={root / 'belief_objects'}"], root, belief.run)
-    summary["stages"]["belief"] = rec
-    planned, rec = run_stage("plan", "plan", s.get("plan", []) + [
-        f"task={cfg.task}", f"solver={cfg.planner}", f"belief={bel}",
-        f"affordance_checkpoint={aff}", f"device={cfg.device}",
-        f"objects_dir={root / 'objects'}"], root, plan.run)
-    summary["stages"]["plan"] = rec
+    up: dict[str, Path] = {}
+    for name in STAGES:
+        up[name], summary["stages"][name] = run_stage(name, name, stage_overrides(cfg, name, up), root, fns[name])
+    planned, bel = up["plan"], up["belief"]
     results = json.loads((planned / "results.json").read_text())
     summary["plan"] = {k: results[k] for k in ("mean", "stderr", "success_rate", "drag_rate", "mean_steps",
                                                 "mean_decision_seconds", "perception_misses", "episodes")}
     summary["pictures"] = sorted(str(p) for p in list(planned.glob("episode_*.png")) + list(bel.glob("*.png")))
-    write_json_atomic(root / "summary.json", json.loads(json.dumps(summary, default=str)))
+    summary["report"] = str(root / "report.html")
+    summary = json.loads(json.dumps(summary, default=str))
+    write_report(summary, Path(summary["report"]))
+    write_json_atomic(root / "summary.json", summary)
     lines = [f"{n:22s} " + ("reused" if r["reused"] else "%.1f s" % r["seconds"]) for n, r in summary["stages"].items()]
     print("\n".join(["pipeline.run summary (" + str(root) + ")"] + lines))
     print(f"plan: {cfg.planner} on {cfg.task}: return {results['mean']:.2f} +- {results['stderr']:.2f}, success "
           f"{results['success_rate']:.2f}, steps {results['mean_steps']:.1f}, decision {results['mean_decision_seconds']:.2f} s")
     print("pictures: " + ", ".join(summary["pictures"]))
+    print(f"report: {summary['report']}")
     return summary
 
 

@@ -48,6 +48,7 @@ def test_pipeline_run_tiny_end_to_end(tmp_path, renderer):
                                       "belief", "plan"}
     assert not any(r["reused"] for r in summary["stages"].values())
     assert summary["plan"]["episodes"] == 1 and any(p.endswith("episode_0.png") for p in summary["pictures"])
+    assert Path(summary["report"]).is_file() and "data:image/png;base64," in Path(summary["report"]).read_text()
     plan = json.loads((Path(summary["stages"]["plan"]["out_dir"]) / "results.json").read_text())
     assert plan["belief"] == summary["stages"]["belief"]["out_dir"]  # the plan ran on the belief stage's files
     second = subprocess.run(cmd, cwd=repo, capture_output=True, text=True, timeout=600)
