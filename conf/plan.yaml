@@ -30,3 +30,9 @@ search:
   obs_bin: 0.01
 objects_dir: ${paths.data_dir}/objects
 out_dir: ${hydra:runtime.output_dir}
+hydra:
+  job:
+    config:
+      override_dirname:
+        # Sweep subdirs are named by the settings that change the numbers, not by paths or display flags.
+        exclude_keys: [progress, resume, out_dir, objects_dir]

@@ -16,3 +16,9 @@ defaults:
 
 shard: null  # null: every shard in this process; -m shard=0,1 runs them in parallel (joblib)
 out_dir: ${paths.data_dir}/render/${object.name}_seed${object.seed}
+hydra:
+  job:
+    config:
+      override_dirname:
+        # Sweep subdirs are named by the settings that change the numbers, not by paths or display flags.
+        exclude_keys: [progress, resume, out_dir, objects_dir]

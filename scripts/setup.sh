@@ -3,7 +3,8 @@
 #  1. system libraries: libusb (open3d), libvulkan1 (SAPIEN)
 #  2. Mesa 25 lavapipe from bookworm-backports, unpacked privately (SAPIEN refuses bookworm's Mesa 22),
 #     with an ICD json that scripts/env.sh points VK_ICD_FILENAMES at
-#  3. the Python virtual environment .venv with the project installed editable (+ dev extras)
+#  3. the Python virtual environment .venv with the project installed editable (+ dev and cluster extras:
+#     pytest, hydra-submitit-launcher for hydra/launcher=slurm|submitit_local)
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -58,7 +59,7 @@ want="$(cat pyproject.toml scripts/setup.sh | sha256sum | cut -d' ' -f1)"
 if [ ! -f "$stamp" ] || [ "$(cat "$stamp")" != "$want" ]; then
   log "installing Python packages into $VENV (first time: several minutes)"
   "$VENV/bin/python" -m pip install -q --upgrade pip setuptools wheel
-  "$VENV/bin/python" -m pip install -q -e ".[dev]"
+  "$VENV/bin/python" -m pip install -q -e ".[dev,cluster]"
   # One cv2/ build only: the headless one, reinstalled over the GUI build that sapien pulls in.
   cvver="$("$VENV/bin/python" -m pip show opencv-python-headless | awk '/^Version/{print $2}')"
   "$VENV/bin/python" -m pip install -q --force-reinstall --no-deps "opencv-python-headless==$cvver"

@@ -72,12 +72,19 @@ def test_updater_option_composes(name):
     assert build_experiment(cfg).updater_config == UPDATERS[name][1]()
 
 
-@pytest.mark.parametrize("launcher", sorted(options("hydra/launcher")))
+@pytest.mark.parametrize("launcher", sorted(options("hydra/launcher") | {"submitit_local", "submitit_slurm"}))
 def test_launcher_options_compose(launcher):
-    if launcher == "slurm" and importlib.util.find_spec("hydra_plugins.hydra_submitit_launcher") is None:
-        pytest.skip("hydra-submitit-launcher not installed (pip install -e '.[cluster]')")
+    """Every launcher file, and the submitit plugin's own options: the ``cluster`` extra is part of the
+    project's environment (scripts/setup.sh installs ``.[dev,cluster]``), so a missing plugin fails here."""
+    if launcher in ("slurm", "submitit_local", "submitit_slurm"):
+        assert importlib.util.find_spec("hydra_plugins.hydra_submitit_launcher") is not None, (
+            "hydra-submitit-launcher is not installed: bash scripts/setup.sh (or pip install -e '.[dev,cluster]')")
     cfg = compose_evaluate(f"hydra/launcher={launcher}", hydra_node=True)
     assert cfg.hydra.launcher._target_
+    if launcher != "local":
+        launcher_cfg = OmegaConf.to_container(cfg.hydra.launcher, resolve=True)
+        sweep_dir = OmegaConf.to_container(cfg.hydra.sweep, resolve=True)["dir"]
+        assert launcher_cfg["submitit_folder"].startswith(f"{sweep_dir}/.submitit/"), "under the sweep dir"
 
 
 @pytest.mark.parametrize("override", ["domain.discont=0.9", "solver.num_sim=10", "episode=3", "updater.particles=5"])

@@ -1,9 +1,12 @@
-# The same sweep on a SLURM cluster through hydra-submitit-launcher (pip install -e '.[cluster]'):
+# The same sweep on a SLURM cluster through hydra-submitit-launcher (the `cluster` extra; scripts/setup.sh
+# installs it):
 #   python -m pipeline.evaluate -m hydra/launcher=slurm domain=tiger,lightdark1d solver=pomcp,pomcpow \
 #       episodes=100 hydra.launcher.partition=<partition> hydra.launcher.timeout_min=240
-# (plain hydra/launcher=submitit_slurm works too, with the plugin's own defaults). One SLURM job per
-# sweep point, each writes results.json into its sweep subdir under data/sweeps/. This file is composed only
-# when selected, so it costs nothing where submitit is not installed.
+# (plain hydra/launcher=submitit_slurm works too, with the plugin's own defaults). One job array, one task per
+# sweep point, each writes results.json into its sweep subdir under data/sweeps/; submitit's pickles and logs go
+# to <sweep dir>/.submitit/<job id>. The same jobs on this machine: hydra/launcher=submitit_local (every point
+# at once, as subprocesses; it ignores cpus_per_task and mem_gb). This file is composed only when selected,
+# so it costs nothing where submitit is not installed.
 defaults:
   - submitit_slurm
   - _self_
