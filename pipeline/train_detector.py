@@ -1,10 +1,16 @@
 """Train the OPD-style part detector on a render-stage dataset (seeded, resumable, TensorBoard, tqdm).
 
     python -m pipeline.train_detector dataset=data/render/det_train
+    python -m pipeline.train_detector 'dataset=[data/render/det_train,data/render/real_train]'  # several, as one set
     python -m pipeline.train_detector dataset=<dir> model=rcnn_r50 device=cuda train.batch_size=16
     tensorboard --logdir data/detector
 
-Rerunning with the same out_dir resumes from its latest checkpoint (same step, optimizer and RNG state).
+A list of datasets trains on all their frames as one set (concatenated in the given order; one dataset gives
+the same batches as ``dataset=<dir>``); they must share the camera optics (size, field of view, near/far),
+and the motion-type prior counts all of them. The default out_dir joins their names with "+".
+
+Rerunning with the same out_dir resumes from its latest checkpoint (same step, optimizer and RNG state); the
+dataset list must be the same (the checkpoints record their config hashes).
 """
 # No ``from __future__ import annotations``: Hydra/OmegaConf read the schema annotations at runtime.
 import dataclasses
@@ -20,9 +26,9 @@ import pipeline  # noqa: F401  (registers ${repo_root:})
 from pipeline.files import write_config
 from pipeline.schemas import ModelSchema, model_config, schema_of
 from pipeline.hydra_setup import stage_main
-from pipeline.validate import check_at_least
+from pipeline.validate import ConfigError, check_at_least
 from perception.detector.config import TrainConfig
-from perception.detector.dataset import read_manifest
+from perception.detector.dataset import check_compatible
 
 log = logging.getLogger(__name__)
 
@@ -35,7 +41,7 @@ class TrainDetectorSchema:
     paths: Any = MISSING
     model: ModelSchema = MISSING
     train: TrainSchema = dataclasses.field(default_factory=TrainSchema)
-    dataset: str = MISSING
+    dataset: Any = MISSING  # a render-stage directory, or a list of them (one training set)
     out_dir: str = MISSING
     device: str = "cpu"
     num_threads: int = 0
@@ -56,12 +62,16 @@ def run(cfg) -> dict:
 
     train_cfg = TrainConfig(**OmegaConf.to_container(cfg.train, resolve=True))
     model_cfg = model_config(cfg.model)
-    read_manifest(cfg.dataset)  # a missing or empty dataset fails before anything is written
+    datasets = [str(d) for d in cfg.dataset] if OmegaConf.is_list(cfg.dataset) else str(cfg.dataset)
+    if not datasets:
+        raise ConfigError("dataset=[]: give a render-stage directory (or a list of them)")
+    # a missing, empty or mismatched dataset fails before anything is written
+    check_compatible([datasets] if isinstance(datasets, str) else datasets)
     if check_at_least(cfg.num_threads, "num_threads", 0) > 0:
         torch.set_num_threads(int(cfg.num_threads))
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "train_config.yaml")
-    summary = train_detector(cfg.dataset, out_dir, model_cfg, train_cfg, cfg.device, cfg.progress)
+    summary = train_detector(datasets, out_dir, model_cfg, train_cfg, cfg.device, cfg.progress)
     print(f"trained to step {summary['step']} in {summary['seconds']:.1f} s; checkpoint {summary['checkpoint']}")
     return summary
 

@@ -11,12 +11,16 @@ Per image: ``intrinsics`` (3, 3), ``diagonal``, the world-AABB diagonal of the o
 of the auxiliary segmentation loss: 0 not the object, 1 the object's body, 2 + category index on every
 movable link's pixels (``SEMANTIC_CLASSES``; small parts included), and ``boundary`` (H, W) uint8, the
 pixels next to another link or the background (``link_boundary``).
+
+``TrainingSet`` concatenates several such directories into one training set (``dataset=[a,b]`` of
+``pipeline.train_detector``); they must agree on the camera optics (``CAMERA_OPTICS``).
 """
 from __future__ import annotations
 
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 import torch
@@ -28,6 +32,10 @@ SEMANTIC_CLASSES = ("background", "body", *CATEGORIES)
 """Classes of the ``semantic`` target (``DetectorConfig.semantic_head``)."""
 
 _TYPE_INDEX = {"prismatic": 0, "revolute": 1, "continuous": 1, "fixed": 2}
+
+CAMERA_OPTICS = ("width", "height", "fovy_deg", "near", "far")
+"""``CameraConfig`` fields the datasets of one training set must share: the image and its intrinsics, and
+what the checkpoint's recorded camera tells later stages (``training_camera``); pose ranges may differ."""
 
 
 class DatasetError(ValueError):
@@ -159,6 +167,84 @@ class ShardDataset(torch.utils.data.Dataset):
 
     def __getitem__(self, i: int) -> Sample:
         return Sample(self.image(i), self.target(i), int(self.frames[i]["image_id"]), self.frames[i]["object"])
+
+
+class TrainingSet(torch.utils.data.Dataset):
+    """The frames of one or more render-stage datasets as one training set, concatenated in the given order
+    (index ``i`` of one dataset is index ``i`` of its ``ShardDataset``). The datasets must agree on the camera
+    optics (``CAMERA_OPTICS`` of their manifests' ``camera``, and so the intrinsics) and annotate only
+    ``CATEGORIES``; ``DatasetError`` names the one that differs from the first, before any frame is loaded
+    (the category check: once its frames are). ``type_counts`` sums over all of them."""
+
+    def __init__(self, roots: str | Path | Sequence[str | Path], image_size: int, in_channels: int = 3,
+                 depth_scale: float = 0.5, min_pixels: int = 16):
+        self.roots = [Path(roots)] if isinstance(roots, (str, Path)) else [Path(r) for r in roots]
+        check_compatible(self.roots)
+        self.parts = [ShardDataset(r, image_size, in_channels, depth_scale, min_pixels) for r in self.roots]
+        k0 = np.asarray(self.parts[0].frames[0]["intrinsics"])
+        for part in self.parts:
+            for frame in part.frames:
+                unknown = {ann["category"] for ann in frame["links"]} - set(CATEGORIES)
+                if unknown:
+                    raise DatasetError(f"dataset={part.root}: frame {frame['image_id']} annotates categories "
+                                       f"{sorted(unknown)}, not among the detector's {list(CATEGORIES)}")
+            k = np.asarray(part.frames[0]["intrinsics"])
+            if k.shape != k0.shape or not np.allclose(k, k0):
+                raise DatasetError(f"dataset={part.root}: intrinsics {k.tolist()} differ from {k0.tolist()} of the "
+                                   f"first dataset {self.roots[0]}; render them with the same camera.*")
+        self.offsets = np.cumsum([0] + [len(p) for p in self.parts])
+
+    @property
+    def manifests(self) -> list[dict]:
+        return [p.manifest for p in self.parts]
+
+    @property
+    def camera(self) -> dict | None:
+        """The first dataset's render camera (``CameraConfig`` fields; the others share its optics)."""
+        return self.parts[0].manifest["config"].get("camera")
+
+    def __len__(self) -> int:
+        return int(self.offsets[-1])
+
+    def locate(self, i: int) -> tuple[ShardDataset, int]:
+        """The dataset holding frame ``i`` and the frame's index in it."""
+        if not 0 <= i < len(self):
+            raise IndexError(f"frame {i} of a training set of {len(self)}")
+        d = int(np.searchsorted(self.offsets, i, side="right")) - 1
+        return self.parts[d], i - int(self.offsets[d])
+
+    def type_counts(self) -> torch.Tensor:
+        """``ShardDataset.type_counts`` summed over the datasets (the prior of ``PartDetector.type_counts``)."""
+        return sum((p.type_counts() for p in self.parts[1:]), self.parts[0].type_counts())
+
+    def image(self, i: int) -> torch.Tensor:
+        part, j = self.locate(i)
+        return part.image(j)
+
+    def __getitem__(self, i: int) -> Sample:
+        part, j = self.locate(i)
+        return part[j]
+
+
+def check_compatible(roots: Sequence[str | Path]) -> list[dict]:
+    """The manifests of ``roots`` (``read_manifest``), or ``DatasetError`` naming the first dataset whose camera
+    optics differ from the first one's (``TrainingSet``; cheap: reads the manifests only)."""
+    if not roots:
+        raise DatasetError("dataset=[]: give a render-stage directory (or a list of them)")
+    manifests = [read_manifest(r) for r in roots]
+    first = optics(manifests[0])
+    for root, manifest in zip(roots[1:], manifests[1:]):
+        if optics(manifest) != first:
+            raise DatasetError(f"dataset={root}: camera {optics(manifest)} differs from {first} of the first "
+                               f"dataset {roots[0]}; a training set's datasets must share the camera's "
+                               f"{', '.join(CAMERA_OPTICS)} (render them with the same camera.*)")
+    return manifests
+
+
+def optics(manifest: dict) -> dict | None:
+    """The ``CAMERA_OPTICS`` of a manifest's render camera (None where the manifest records no camera)."""
+    camera = manifest.get("config", {}).get("camera")
+    return None if camera is None else {k: camera.get(k) for k in CAMERA_OPTICS}
 
 
 def link_boundary(mask: np.ndarray) -> np.ndarray:

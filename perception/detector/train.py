@@ -4,7 +4,8 @@ Randomness: weight init, Mask R-CNN's proposal sampling and the motion head's bo
 global generator, so training runs inside ``torch.random.fork_rng`` seeded from ``TrainConfig.seed`` and
 the generator state is saved in every checkpoint (the caller's global state is left untouched). The batch
 order is a per-epoch permutation from ``numpy.random.default_rng([seed, epoch])``, a pure function of
-the step, so a resumed run draws the same batches as an uninterrupted one.
+the step, so a resumed run draws the same batches as an uninterrupted one. Several datasets train as one
+``TrainingSet`` (their frames concatenated in order), so one dataset draws the same batches as before.
 """
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ import dataclasses
 import math
 import time
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 import torch
@@ -23,7 +25,7 @@ from perception.checkpoint_io import CheckpointError, checkpoint_path, resume_ch
 from perception.config_checks import strict_dumps
 from perception.detector.checkpoint import KIND, checked_checkpoint, model_state
 from perception.detector.config import DetectorConfig, TrainConfig
-from perception.detector.dataset import ShardDataset, collate, mirror
+from perception.detector.dataset import ShardDataset, TrainingSet, collate, mirror
 from perception.detector.model import PartDetector
 
 
@@ -43,7 +45,7 @@ def lr_factor(step: int, cfg: TrainConfig) -> float:
     return 0.05 + 0.95 * 0.5 * (1 + math.cos(math.pi * min(t, 1.0)))
 
 
-def batch_samples(data: ShardDataset, cfg: TrainConfig, step: int) -> list:
+def batch_samples(data: ShardDataset | TrainingSet, cfg: TrainConfig, step: int) -> list:
     """The samples of ``step``, each mirrored with probability ``cfg.mirror`` (a pure function of the step)."""
     samples = [data[int(i)] for i in batch_indices(cfg.seed, step, len(data), cfg.batch_size)]
     if cfg.mirror <= 0:
@@ -85,20 +87,25 @@ def _sample_image(model: PartDetector, image: torch.Tensor, device: str) -> torc
     return draw_segmentation_masks(rgb, masks, alpha=0.5) if len(masks) else rgb
 
 
-def train_detector(dataset_dir: str | Path, out_dir: str | Path, model_cfg: DetectorConfig = DetectorConfig(),
-                   cfg: TrainConfig = TrainConfig(), device: str = "cpu", progress: bool = True) -> dict:
+def train_detector(dataset_dir: str | Path | Sequence[str | Path], out_dir: str | Path,
+                   model_cfg: DetectorConfig = DetectorConfig(), cfg: TrainConfig = TrainConfig(),
+                   device: str = "cpu", progress: bool = True) -> dict:
     """Train (or resume from the latest checkpoint in ``out_dir``) up to ``cfg.steps``.
 
+    dataset_dir: a render-stage directory, or a list of them trained on as one set (``TrainingSet``); the
+    checkpoints record them (``datasets``) and their config hashes (``identity``, which a resumed run must match).
     Returns ``{"step", "losses": {step: total loss} of the steps run in this call, "seconds", "checkpoint"}``.
     """
     out_dir = Path(out_dir)
     if device.startswith("cuda") and not torch.cuda.is_available():
         raise ValueError(f"device={device!r} but torch sees no CUDA device; use device=cpu")
-    data = ShardDataset(dataset_dir, model_cfg.image_size, model_cfg.in_channels, model_cfg.depth_scale,
-                        cfg.min_pixels)
-    # What a resumed run must share with the checkpoint (logging cadence may change between runs).
+    data = TrainingSet(dataset_dir, model_cfg.image_size, model_cfg.in_channels, model_cfg.depth_scale,
+                       cfg.min_pixels)
+    # What a resumed run must share with the checkpoint (logging cadence may change between runs); one
+    # dataset's hash stays a string (as checkpoints written before dataset lists).
     schedule = {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("checkpoint_every", "log_every", "image_every")}
-    identity = {"train": schedule, "dataset_hash": data.manifest["config_hash"]}
+    hashes = [m["config_hash"] for m in data.manifests]
+    identity = {"train": schedule, "dataset_hash": hashes[0] if len(hashes) == 1 else hashes}
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(cfg.seed)
         model = PartDetector(model_cfg).to(device).train()
@@ -110,6 +117,11 @@ def train_detector(dataset_dir: str | Path, out_dir: str | Path, model_cfg: Dete
         resume, ckpt = resume_checkpoint(out_dir, KIND, device)
         if resume is not None:
             ckpt = checked_checkpoint(ckpt, model_cfg, resume)
+            if ckpt["identity"].get("train") == schedule and ckpt["identity"] != identity:
+                raise CheckpointError(f"{resume}: trained on other datasets ({ckpt.get('datasets', 'not recorded')}, "
+                                      f"config hashes {ckpt['identity']['dataset_hash']}) than dataset="
+                                      f"{[str(r) for r in data.roots]} (hashes {identity['dataset_hash']}); give the "
+                                      "same list, or use another out_dir")
             if ckpt["identity"] != identity:
                 raise CheckpointError(f"{resume}: written for another training config or dataset "
                                       f"({ckpt['identity']} vs {identity}); use another out_dir")
@@ -148,7 +160,7 @@ def train_detector(dataset_dir: str | Path, out_dir: str | Path, model_cfg: Dete
                 last = save_atomic({"kind": KIND, "model": model.state_dict(), "optimizer": optimizer.state_dict(),
                                     "scheduler": scheduler.state_dict(), "torch_rng": torch.get_rng_state(),
                                     "step": done, "model_config": model_cfg.as_dict(), "identity": identity,
-                                    "camera": data.manifest["config"].get("camera")},
+                                    "camera": data.camera, "datasets": [str(r) for r in data.roots]},
                                    checkpoint_path(out_dir, done))
         writer.close()
     seconds = time.perf_counter() - t0

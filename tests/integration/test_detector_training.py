@@ -220,3 +220,93 @@ def test_predict_samples_are_seeded(tiny_dataset):
         assert np.allclose(np.linalg.norm(x["axis"], axis=1), 1.0, atol=1e-5)
     with pytest.raises(ValueError, match="expected"):
         predictor.predict(torch.zeros(1, 3, 32, 32), 1, np.random.default_rng(0))
+
+
+@pytest.fixture(scope="module")
+def second_dataset(tmp_path_factory, renderer) -> Path:
+    """One 64 px frame of another drawer cabinet (other seeds, the same camera as ``tiny_dataset``)."""
+    from perception.assets.layout import GeneratorConfig
+    from perception.dataset.render_job import RenderJob, render_shard
+    from perception.dataset.shards import update_manifest
+    from perception.world.camera import CameraConfig
+
+    out = tmp_path_factory.mktemp("det_data_2")
+    job = RenderJob(num_objects=1, configs=1, views=1, num_shards=1, open_probability=1.0, seed=1, object_seed=1,
+                    generator=GeneratorConfig(family="drawers", rows=(2, 2)), camera=CameraConfig(width=64, height=64))
+    render_shard(job, 0, out)
+    update_manifest(out, job.as_dict(), 1)
+    return out
+
+
+def test_stage_trains_on_a_list_of_datasets_as_one_set(tiny_dataset, second_dataset, tmp_path):
+    """``dataset=[a,b]``: the frames concatenated, the motion-type prior over both, the out_dir names both, and
+    the checkpoint's dataset list must match on resume."""
+    from hydra import compose, initialize_config_dir
+
+    from perception.checkpoint_io import CheckpointError
+    from perception.detector.checkpoint import load_checkpoint
+    from perception.detector.dataset import ShardDataset, TrainingSet
+    from perception.detector.train import train_detector as train
+    from pipeline import train_detector
+
+    a, b = ShardDataset(tiny_dataset, 64, TINY.in_channels), ShardDataset(second_dataset, 64, TINY.in_channels)
+    both = TrainingSet([tiny_dataset, second_dataset], 64, TINY.in_channels)
+    assert len(both) == len(a) + len(b) == 3
+    assert torch.equal(both[len(a)].image, b[0].image) and torch.equal(both.image(1), a.image(1))
+    model = [f"model.{k}={v}" for k, v in TINY.as_dict().items() if k in
+             ("image_size", "anchor_scale", "fpn_channels", "box_head_dim", "mask_head_channels", "motion_hidden",
+              "rpn_batch_size", "box_batch_size")]
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+        cfg = compose(config_name="train_detector", overrides=[
+            f"dataset=[{tiny_dataset},{second_dataset}]", "train.steps=2", "train.batch_size=2", "train.warmup_steps=1",
+            "train.checkpoint_every=2", "train.image_every=0", "train.min_pixels=4", "progress=false", *model])
+        assert Path(cfg.out_dir).name == f"{cfg.model.name}_{tiny_dataset.name}+{second_dataset.name}_seed0"
+        cfg.out_dir = str(tmp_path / "run")
+        summary = train_detector.run(cfg)
+    assert sorted(summary["losses"]) == [1, 2]
+    ckpt = load_checkpoint(summary["checkpoint"])
+    assert torch.equal(ckpt["model"]["type_counts"], a.type_counts() + b.type_counts())
+    assert ckpt["datasets"] == [str(tiny_dataset), str(second_dataset)]
+    assert ckpt["identity"]["dataset_hash"] == [a.manifest["config_hash"], b.manifest["config_hash"]]
+    assert ckpt["camera"] == a.manifest["config"]["camera"]
+    train_cfg = TrainConfig(steps=2, batch_size=2, warmup_steps=1, checkpoint_every=2, image_every=0, min_pixels=4)
+    again = train([tiny_dataset, second_dataset], tmp_path / "run", TINY, train_cfg, progress=False)
+    assert again["losses"] == {} and again["step"] == 2, "the same list resumes (here: already done)"
+    with pytest.raises(CheckpointError, match="trained on other datasets"):
+        train(tiny_dataset, tmp_path / "run", TINY, train_cfg, progress=False)
+
+
+def test_datasets_that_disagree_are_refused(tiny_dataset, tmp_path):
+    """Another camera's field of view, or a category the detector lacks: ``DatasetError`` naming that dataset
+    (the camera before any frame is loaded, and in the stage before its out_dir is written)."""
+    import shutil
+
+    from hydra import compose, initialize_config_dir
+
+    from perception.detector.dataset import DatasetError, TrainingSet
+    from pipeline import train_detector
+    from pipeline.validate import ConfigError
+
+    wide = tmp_path / "wide"
+    shutil.copytree(tiny_dataset, wide)
+    manifest = json.loads((wide / "manifest.json").read_text())
+    manifest["config"]["camera"]["fovy_deg"] = 75.0
+    (wide / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(DatasetError, match=rf"dataset={wide}: camera .*'fovy_deg': 75.0.* differs from .* of the first"):
+        TrainingSet([tiny_dataset, wide], 64)
+    knob = tmp_path / "knob"
+    shutil.copytree(tiny_dataset, knob)
+    path = next(knob.glob("shards/*/annotations.json"))
+    annotations = json.loads(path.read_text())
+    annotations["frames"][0]["links"][0]["category"] = "knob"
+    path.write_text(json.dumps(annotations))
+    with pytest.raises(DatasetError, match=rf"dataset={knob}: frame .* annotates categories \['knob'\]"):
+        TrainingSet([tiny_dataset, knob], 64)
+    with initialize_config_dir(config_dir=str(REPO / "conf"), version_base="1.3"):
+        cfg = compose(config_name="train_detector", overrides=[f"dataset=[{tiny_dataset},{wide}]",
+                                                                f"out_dir={tmp_path / 'run'}"])
+        with pytest.raises(DatasetError, match=f"dataset={wide}: camera"):
+            train_detector.run(cfg)
+        assert not (tmp_path / "run").exists()
+        with pytest.raises((ConfigError, DatasetError), match=r"dataset=\[\]"):
+            train_detector.run(compose(config_name="train_detector", overrides=["dataset=[]"]))
