@@ -10,11 +10,11 @@
 Each episode builds a held-out object of the task's family (or takes a real object of the ``object``
 group: episode e plans on the e-th, cycling, of the group's objects that have a link the task may target),
 views it, builds the belief, plans with the solver on the belief's particles (kinematic backend), executes
-each action in SAPIEN physics on the true object and updates the belief on the camera's cloud. ``belief`` is ``oracle`` (truth plus structured
-errors), ``detector`` (``detector.*``: the belief stage's settings, views from the execution camera) or a
-belief file of ``pipeline.belief``: every episode then runs on the file's object with its particles, the
-execution camera at its view 0; a folder of belief files gives episode e its e-th file (name order, cycling)
-among those whose object has a link the task may target.
+each action in SAPIEN physics on the true object and updates the belief on the camera's cloud. ``belief``
+is ``oracle`` (truth plus structured errors), ``detector`` (``detector.*``: the belief stage's settings,
+views from the execution camera) or a belief file of ``pipeline.belief``: every episode then runs on the
+file's object with its particles, the execution camera at its view 0; a folder of belief files gives episode
+e its e-th file (name order, cycling) among those whose object has a link the task may target.
 Writes ``episodes.jsonl`` (resumable: finished episodes of the same config are kept), ``results.json`` (the
 evaluate stage's keys, so ``pipeline.table`` reads it) and ``config.yaml``.
 """

@@ -3,14 +3,14 @@
     python -m pipeline.run                         # the embedded small default (minutes on 2 CPU cores)
     python -m pipeline.run experiment=run_full     # the README's full sizes on a GPU (conf/experiment/run_full.yaml)
     python -m pipeline.run task=open_door planner=pomcpow
-    python -m pipeline.run object=real_val                # belief and plan on the real validation objects
+    python -m pipeline.run objects=real_val               # belief and plan on the real validation objects
 
 Every stage is the stage's own command (``pipeline.render``, ``pipeline.train_detector``, ...) composed with
 the overrides under ``stages.<name>`` plus the links to the stages before it (``stage_overrides``). A stage's
 output folder is ``data/pipeline/<stage>_<hash>`` with the hash of its resolved config (upstream folders
 included, so a change upstream rebuilds everything after it); a folder holding ``stage_complete.json`` is
 reused as it is, and an interrupted stage resumes inside its folder (shards, checkpoints, episodes are all
-resumable). The belief stage observes ``object`` (an object group: the task's generated family by default, or
+resumable). The belief stage observes ``objects`` (an object group: the task's generated family by default, or
 real objects such as ``real_val``), and the plan stage plans on its output folder (``belief=<folder>``:
 episode e on the e-th, cycling, of the belief files whose object has a link the task may target).
 Ends with ``report.html`` (pipeline/report.py: every stage's time and output, the belief pictures, each
@@ -45,7 +45,7 @@ class RunSchema:
     paths: Any = MISSING
     task: str = MISSING  # set by the task group (conf/task/, default open_drawer)
     planner: str = "strug"  # the plan stage's solver (a name in conf/solver/)
-    object: Optional[str] = None  # the belief stage's object group (conf/object/); None: the task's family
+    objects: Optional[str] = None  # the belief stage's object group (conf/object/); None: the task's family
     device: str = "cpu"
     out_dir: str = MISSING
     stages: Any = dataclasses.field(default_factory=dict)
@@ -96,7 +96,7 @@ def stage_overrides(cfg: DictConfig, name: str, up: dict[str, Path]) -> list[str
     if name == "train_affordance":
         return own + device + [f"dataset={up['collect_interactions']}"]
     if name == "belief":  # a real set: all of it
-        objects = [f"object={cfg.object}", "num_objects=1"] if cfg.object else [f"object={get_task(cfg.task).family}"]
+        objects = [f"object={cfg.objects}", "num_objects=1"] if cfg.objects else [f"object={get_task(cfg.task).family}"]
         return own + device + [f"detector.checkpoint={up['train_detector']}", *objects,
                                f"objects_dir={root / 'belief_objects'}"]
     if name == "plan":

@@ -60,14 +60,14 @@ def test_pipeline_run_tiny_end_to_end(tmp_path, renderer):
 @pytest.mark.render
 @pytest.mark.slow
 def test_pipeline_run_plans_on_a_real_object(tmp_path, renderer, real_asset):
-    """``pipeline.run object=<real group>``: the belief stage observes the real object, the plan stage acts on it."""
+    """``pipeline.run objects=<real group>``: the belief stage observes the real object, the plan stage acts on it."""
     import subprocess
 
     repo = Path(__file__).resolve().parents[2]
     folder = real_asset("24644")
     args = overrides(tmp_path)
     args = [a.replace("'object.seed=100003'", f"'object.root={folder.parent}','object.ids=[24644]'") for a in args]
-    cmd = [sys.executable, "-m", "pipeline.run", "object=partnet_mobility"] + args
+    cmd = [sys.executable, "-m", "pipeline.run", "objects=partnet_mobility"] + args
     run = subprocess.run(cmd, cwd=repo, capture_output=True, text=True, timeout=900)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     summary = json.loads((tmp_path / "summary.json").read_text())
