@@ -26,9 +26,10 @@ def real_size_config(obj, key: str = "object") -> "RealSizeConfig":
     """The ``RealSizeConfig`` of an ``object`` group (a DictConfig or its container) mounted at ``key``."""
     from perception.assets.real_size import RealSizeConfig
 
+    defaults = RealSizeConfig()
     try:
-        return RealSizeConfig(obj.get("height"), obj.get("scale"), float(obj.get("mass", 6.5)),
-                              bool(obj.get("on_floor", True)))
+        return RealSizeConfig(obj.get("height"), obj.get("scale"), float(obj.get("mass", defaults.mass)),
+                              bool(obj.get("on_floor", defaults.on_floor)))
     except ValueError as err:
         raise ConfigError(f"{key}: {err}") from None
 
@@ -127,15 +128,14 @@ def object_folder(cfg, index: int) -> Path:
     ``objects_dir``, or the real-size copy of the group's real folder ``index`` (cycling)."""
     from perception.assets.generator import generate_object
     from perception.assets.layout import GeneratorConfig
+    from perception.assets.real_size import prepare_real_object
 
+    check_object_group(cfg)
     obj = OmegaConf.to_container(cfg.object, resolve=True)
     if obj["source"] == "generated":
         return generate_object(dataclass_with_tuples(GeneratorConfig, obj["generator"]), int(obj["seed"]) + index,
                                cfg.objects_dir)
-    check_object_group(cfg)
     sources = real_sources(obj)
-    from perception.assets.real_size import prepare_real_object
-
     return prepare_real_object(sources[index % len(sources)], cfg.objects_dir, real_size_config(obj))
 
 

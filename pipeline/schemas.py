@@ -16,6 +16,7 @@ from typing import Any, Optional
 from omegaconf import MISSING, OmegaConf
 
 from perception.assets.layout import GeneratorConfig
+from perception.assets.real_size import RealSizeConfig
 from perception.belief.config import BeliefConfig
 from perception.belief.detector_source import DetectorBeliefConfig
 from perception.dataset.render_job import RenderJob
@@ -114,8 +115,8 @@ class ObjectSchema:
     ids: Optional[list] = None
     height: Optional[float] = None  # m; None: the category's typical height (real_size.CATEGORY_HEIGHTS)
     scale: Optional[float] = None  # m per PartNet-Mobility unit, over height
-    mass: float = 6.5  # kg, the whole real object (the generated cabinets' median)
-    on_floor: bool = True
+    mass: float = RealSizeConfig.mass  # kg, the whole real object (the generated cabinets' median)
+    on_floor: bool = RealSizeConfig.on_floor
     density: float = SceneConfig.density
     generator: GeneratorSchema = dataclasses.field(default_factory=GeneratorSchema)
 
