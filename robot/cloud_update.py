@@ -17,6 +17,7 @@ from perception.observation.likelihood import ObservationModel, ObservationModel
 from perception.observation.scene import PredictedScene
 from perception.observation.visibility import PinholeCamera, VisibilityConfig, moved_visible_mask, seen_before_mask
 from planning.core.belief import ParticleBelief
+from robot.controllers import OPENS
 from robot.domain import ManipulationPOMDP
 from robot.kinematics import move
 
@@ -98,6 +99,8 @@ class CloudUpdater:
             loglik, distances = loglik.reshape(len(states), -1), distances.reshape(len(states), -1)
             best = loglik.argmax(axis=1)
             states = [group[b] for group, b in zip(options, best)]
+            if action[0].split(":")[0] in OPENS:
+                learn_open_limits(self.domain, link, [self.amount_fractions[b] for b in best], states)
             loglik, distances = loglik[np.arange(len(states)), best], distances[np.arange(len(states)), best]
             loglik = np.where([s[4] for s in states], -np.inf, loglik)  # predicted the episode to end
         else:
@@ -109,3 +112,19 @@ class CloudUpdater:
             return ParticleBelief(states, belief.weights.copy()), CloudUpdateInfo(loglik, distances, True)
         weights = np.exp(post - post.max())
         return ParticleBelief(states, weights), CloudUpdateInfo(loglik, distances, False)
+
+
+def learn_open_limits(domain: ManipulationPOMDP, link: int, fractions: list[float], states: list) -> None:
+    """After an Open on ``link``: where the cloud says the link stopped short of where the hypothesis'
+    guarded move was sent (its upper limit; ``fractions[j]`` in (0, 1) of the predicted motion), the joint
+    of that particle's hypothesis ends where the link stopped, so its range shrinks to the observed value.
+
+    Without this a hypothesis whose range is longer than the true one reads a drawer pulled out to its
+    true end as half open, and the planner opens it again, dragging the object. A link that did not move
+    (fraction 0) or went as predicted keeps its range."""
+    joints = domain.model.joints
+    for f, state in zip(fractions, states):
+        i, q = state[0], state[1][link]
+        joint = joints[i][link]
+        if 0.0 < f < 1.0 and joint.lower < q < joint.upper:
+            joints[i][link] = joint._replace(upper=float(q))
