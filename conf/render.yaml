@@ -14,6 +14,7 @@ defaults:
   - camera: detector
   - override hydra/launcher: joblib
 
+lighting: fixed  # fixed | random: per-object jittered ambient/key/fill lights (domain randomisation)
 shard: null  # null: every shard in this process; -m shard=0,1 runs them in parallel (joblib)
 out_dir: ${paths.data_dir}/render/${object.name}_seed${object.seed}
 hydra:

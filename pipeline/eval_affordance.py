@@ -25,7 +25,7 @@ from pipeline.objects import check_object_group, real_size_config, real_sources
 from pipeline.schemas import ObjectSchema, dataclass_with_tuples
 from pipeline.validate import ConfigError, check_at_least
 from pipeline.hydra_setup import stage_main
-from perception.assets.layout import GeneratorConfig
+from perception.assets.layout import GeneratorConfig, config_dict
 
 
 @dataclasses.dataclass
@@ -87,7 +87,7 @@ def check_dataset_objects(cfg, job: dict) -> None:
     if obj["source"] == "partnet_mobility":
         want = {"folders": [str(f) for f in real_sources(obj)], "real_size": dataclasses.asdict(real_size_config(obj))}
     else:
-        generator = dataclasses.asdict(dataclass_with_tuples(GeneratorConfig, obj["generator"]))
+        generator = config_dict(dataclass_with_tuples(GeneratorConfig, obj["generator"]))
         want = {"folders": None, "generator": generator, "object_seed": obj["seed"]}
     want, have = json.loads(json.dumps([want, {k: job.get(k) for k in want}]))  # tuples as the manifest's lists
     differ = {k: have[k] for k in want if have[k] != want[k]}

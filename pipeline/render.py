@@ -53,6 +53,8 @@ class RenderSchema:
     views: int = _JOB.views
     open_probability: float = _JOB.open_probability
     num_shards: int = _JOB.num_shards
+    lighting: str = _JOB.lighting
+    """fixed (the scene's default lights) or random (per-object jittered lights, for training sets)."""
     shard: Optional[int] = None
     out_dir: str = MISSING
     progress: bool = True
@@ -75,6 +77,7 @@ def job_from_cfg(cfg) -> RenderJob:
     scene = c["scene"] | {"density": obj["density"]}
     return RenderJob(
         configs=c["configs"], views=c["views"], open_probability=c["open_probability"], seed=c["seed"],
+        lighting=c["lighting"],
         object_seed=obj["seed"], scene=dataclass_with_tuples(SceneConfig, scene),
         camera=dataclass_with_tuples(CameraConfig, c["camera"]), **objects,
     )

@@ -8,7 +8,6 @@ the joint origin, an empty ``base`` link and the fixed ``rpy="pi/2 0 -pi/2"`` jo
 """
 from __future__ import annotations
 
-import dataclasses
 import os
 import shutil
 from pathlib import Path
@@ -17,8 +16,10 @@ from xml.etree import ElementTree as ET
 import numpy as np
 import trimesh
 
-from perception.assets.layout import CabinetLayout, Compartment, GeneratorConfig, sample_layout
-from perception.assets.obj_writer import TriMesh, mtl_bytes, obj_text
+from perception.assets.layout import CabinetLayout, Compartment, GeneratorConfig, config_dict, layout_dict, sample_layout
+from perception.assets.obj_writer import TriMesh, mtl_bytes, obj_text, textured_mtl_bytes, textured_obj_text
+from perception.assets.primitives import arrays, box, cylinder
+from perception.assets.textures import write_texture
 from perception.config_checks import strict_dumps
 
 BASE_RPY = "1.570796326794897 0 -1.570796326794897"
@@ -27,28 +28,11 @@ CLEARANCE = 0.005  # between a drawer box and its compartment, metres
 HINGE_AXES = {"left": (0, -1, 0), "right": (0, 1, 0), "top": (-1, 0, 0), "bottom": (1, 0, 0)}
 
 
-# trimesh.creation.box's unit cube; _box repeats its arithmetic so the vertices are the same floats.
-_CUBE = trimesh.creation._data["box"]
-_CUBE_VERTICES = np.array(_CUBE["vertices"], dtype=np.float64)
-_CUBE_FACES = np.array(_CUBE["faces"], dtype=np.int64)
-_CUBE_NORMALS = np.array(_CUBE["face_normals"], dtype=np.float64)
-
-
-def _box(lo: tuple[float, float, float], hi: tuple[float, float, float]) -> TriMesh:
-    """The axis-aligned box from ``lo`` to ``hi``: ``trimesh.creation.box(extents, translation)`` as arrays."""
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    vertices = (_CUBE_VERTICES - 0.5) * (hi - lo)
-    vertices = trimesh.transformations.transform_points(
-        vertices, trimesh.transformations.translation_matrix((lo + hi) / 2))
-    return TriMesh(vertices, _CUBE_FACES, _CUBE_NORMALS)
-
-
-def _arrays(mesh: trimesh.Trimesh) -> TriMesh:
-    return TriMesh(np.asarray(mesh.vertices), np.asarray(mesh.faces), np.asarray(mesh.face_normals))
+_box, _arrays = box, arrays
 
 
 def _cylinder(radius: float, p0: np.ndarray, p1: np.ndarray) -> trimesh.Trimesh:
-    return trimesh.creation.cylinder(radius=radius, segment=np.stack([p0, p1]), sections=12)
+    return cylinder(radius, p0, p1)
 
 
 def _handle_mesh(comp: Compartment, front: tuple[float, float, float, float], z: float) -> TriMesh | None:
@@ -79,19 +63,29 @@ def _handle_mesh(comp: Compartment, front: tuple[float, float, float, float], z:
 
 
 class _FolderWriter:
-    """Collects parts per link and writes the mesh files."""
+    """Collects parts per link and writes the mesh files (and, for textured colours, their PNG images)."""
 
-    def __init__(self, folder: Path, colors: dict[str, tuple[float, float, float]]):
+    def __init__(self, folder: Path, colors: dict[str, tuple[float, float, float]],
+                 textures: tuple[tuple[str, str, int], ...] = ()):
         self.folder, self.colors, self.count = folder, colors, 0
         (folder / "textured_objs").mkdir(parents=True)
+        self.textures = {}
+        for key, pattern, seed in textures:
+            self.textures[key] = f"texture_{key}.png"
+            write_texture(folder / "textured_objs" / self.textures[key], pattern, colors[key], seed)
 
     def mesh(self, mesh: TriMesh, color: str) -> tuple[str, int]:
         part_id, self.count = self.count, self.count + 1
         name = f"original-{part_id}"
-        rgba = tuple(int(255 * v) for v in self.colors[color]) + (255,)
         material = f"material_{color}"
-        (self.folder / "textured_objs" / f"{name}.obj").write_text(obj_text(mesh, f"{name}.mtl", material))
-        (self.folder / "textured_objs" / f"{name}.mtl").write_bytes(mtl_bytes(material, rgba))
+        objs = self.folder / "textured_objs"
+        if color in self.textures:
+            (objs / f"{name}.obj").write_text(textured_obj_text(mesh, f"{name}.mtl", material))
+            (objs / f"{name}.mtl").write_bytes(textured_mtl_bytes(material, self.textures[color]))
+        else:
+            rgba = tuple(int(255 * v) for v in self.colors[color]) + (255,)
+            (objs / f"{name}.obj").write_text(obj_text(mesh, f"{name}.mtl", material))
+            (objs / f"{name}.mtl").write_bytes(mtl_bytes(material, rgba))
         return f"textured_objs/{name}.obj", part_id
 
 
@@ -155,9 +149,20 @@ def _add_visual(link: ET.Element, name: str, filename: str, offset: np.ndarray) 
         ET.SubElement(ET.SubElement(e, "geometry"), "mesh", filename=filename)
 
 
+def _parts_functions(lay: CabinetLayout):
+    """(body parts -> [(name, mesh, colour)], moving parts of a compartment) of a plain or furnished layout."""
+    if lay.style is None:
+        return (lambda lay: [(name, mesh, "body") for name, mesh in _body_parts(lay)]), _moving_parts
+    from perception.assets import furniture_parts  # it imports this module
+
+    index = {id(c): i for i, c in enumerate(lay.compartments)}
+    return furniture_parts.body_parts, lambda lay, comp: furniture_parts.moving_parts(lay, comp, index[id(comp)])
+
+
 def write_layout(lay: CabinetLayout, folder: Path, name: str, meta: dict | None = None) -> None:
     """Write ``lay`` as a PartNet-Mobility folder at ``folder`` (which must not exist)."""
-    writer = _FolderWriter(folder, lay.colors)
+    writer = _FolderWriter(folder, lay.colors, lay.style.textures if lay.style else ())
+    body_parts, moving_parts = _parts_functions(lay)
     robot = ET.Element("robot", name=name)
     ET.SubElement(robot, "link", name="base")
     moving = [c for c in lay.compartments if c.kind != "open"]
@@ -165,7 +170,7 @@ def write_layout(lay: CabinetLayout, folder: Path, name: str, meta: dict | None 
     semantics, mobility = [], []
     for i, comp in enumerate(moving):
         link = ET.SubElement(robot, "link", name=f"link_{i}")
-        parts, origin, axis = _moving_parts(lay, comp)
+        parts, origin, axis = moving_parts(lay, comp)
         ids = []
         for pname, mesh, color in parts:
             filename, pid = writer.mesh(mesh, color)
@@ -186,8 +191,8 @@ def write_layout(lay: CabinetLayout, folder: Path, name: str, meta: dict | None 
                                        "limit": {"a": 0, "b": b, "noLimit": False}}})
     link = ET.SubElement(robot, "link", name=body)
     ids = []
-    for pname, mesh in _body_parts(lay):
-        filename, pid = writer.mesh(mesh, "body")
+    for pname, mesh, color in body_parts(lay):
+        filename, pid = writer.mesh(mesh, color)
         _add_visual(link, f"{pname}-{pid}", filename, np.zeros(3))
         ids.append({"id": pid, "name": pname, "children": []})
     joint = ET.SubElement(robot, "joint", name=f"joint_{len(moving)}", type="fixed")
@@ -201,7 +206,7 @@ def write_layout(lay: CabinetLayout, folder: Path, name: str, meta: dict | None 
     ET.ElementTree(robot).write(folder / "mobility.urdf", encoding="unicode", xml_declaration=True)
     (folder / "semantics.txt").write_text("\n".join(semantics) + "\n")
     (folder / "mobility_v2.json").write_text(strict_dumps(mobility))
-    meta = {"model_cat": "StorageFurniture", "anno_id": name, "layout": dataclasses.asdict(lay), **(meta or {})}
+    meta = {"model_cat": "StorageFurniture", "anno_id": name, "layout": layout_dict(lay), **(meta or {})}
     (folder / "meta.json").write_text(strict_dumps(meta, indent=1))
 
 
@@ -220,7 +225,7 @@ def generate_object(config: GeneratorConfig, seed: int, out_dir: str | Path, nam
     tmp = Path(out_dir) / f".{name}.tmp-{os.getpid()}"
     shutil.rmtree(tmp, ignore_errors=True)
     try:
-        write_layout(layout, tmp, name, {"generator": {"config": dataclasses.asdict(config), "seed": seed}})
+        write_layout(layout, tmp, name, {"generator": {"config": config_dict(config), "seed": seed}})
         os.replace(tmp, final)
     except OSError:
         shutil.rmtree(tmp, ignore_errors=True)

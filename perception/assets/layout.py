@@ -6,18 +6,23 @@ Units: metres, radians.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
+
+from perception.assets.style import Style
 
 KINDS = ("open", "drawer", "door")
 HINGES = ("left", "right", "top", "bottom")
 HANDLES = ("bar", "knob", "recessed", "none")
+FURNITURE_HANDLES = ("long_bar", "edge_pull", "cup", "tbar")  # shapes of ``handles.py`` (furnished layouts)
 FAMILY_KIND_WEIGHTS = {
     "shelf": {"open": 1.0},
     "drawers": {"drawer": 1.0},
     "doors": {"door": 1.0},
     "mixed": {"open": 0.2, "drawer": 0.4, "door": 0.4},
+    "table": {"drawer": 1.0},  # a table top on legs, 1-4 drawers side by side in the apron (furniture_layout)
+    "dresser": {"drawer": 0.3, "door": 0.7},  # a row of shallow drawers on top; these weights: the rows below
 }
 
 
@@ -48,7 +53,59 @@ class GeneratorConfig:
     hinges: tuple[str, ...] = HINGES
     """Door hinge sides to draw from."""
     handles: tuple[str, ...] = HANDLES
-    """Handle shapes to draw from."""
+    """Handle shapes to draw from; furniture options add long_bar, edge_pull, cup, tbar (``handles.py``)."""
+    # --- furniture randomisation (issue 21): every default is "off", so existing objects keep their bytes.
+    families: tuple[str, ...] = ()
+    """When non-empty, each object's family is drawn uniformly from these instead of ``family``."""
+    base_probabilities: tuple[float, float] = (0.0, 0.0)
+    """Chances of a plinth (recessed kick board) and of four legs under a cabinet; else no base."""
+    base_height: tuple[float, float] = (0.06, 0.2)
+    """Plinth or cabinet-leg height, metres (the body is raised by it)."""
+    leg_size: tuple[float, float] = (0.03, 0.06)
+    """Leg cross-section (square side or diameter), metres."""
+    top_probability: float = 0.0
+    """Chance of a countertop slab wider and deeper than the body (tables always have one)."""
+    top_overhang: tuple[float, float] = (0.01, 0.06)
+    """Top overhang beyond the body (and its fronts) on the sides and front, metres."""
+    top_thickness: tuple[float, float] = (0.018, 0.045)
+    """Top slab thickness, metres."""
+    frame_probability: float = 0.0
+    """Chance of a face frame (stiles and rails in front of side panels, shelves and dividers)."""
+    frame_width: tuple[float, float] = (0.008, 0.03)
+    """How far each stile/rail reaches past a panel face into an opening, metres."""
+    frame_thickness: tuple[float, float] = (0.015, 0.025)
+    """Face-frame thickness (z), metres."""
+    overlay_probability: float = 0.5
+    """Of a framed object: chance that the fronts overlay (cover) the frame; else they sit inset in it."""
+    panel_probability: float = 0.0
+    """Chance that an object's drawer fronts and doors carry a raised panel of another shade."""
+    same_handle_probability: float = 0.0
+    """Chance that every front of an object gets the same handle shape (as real furniture mostly has)."""
+    palette_probability: float = 0.0
+    """Chance of a furniture palette (white, greys, woods, saturated, two-tone) instead of random colours."""
+    texture_probability: float = 0.0
+    """Chance of procedural wood-grain / noise textures (PNG, map_Kd) on body, fronts and top."""
+    table_width: tuple[float, float] = (0.8, 1.5)
+    """Table family: width between the outer faces of the legs, metres."""
+    table_depth: tuple[float, float] = (0.5, 0.85)
+    """Table family: apron (body) depth, metres."""
+    table_height: tuple[float, float] = (0.7, 0.78)
+    """Table family: floor to the top's upper face, metres."""
+    apron_height: tuple[float, float] = (0.12, 0.2)
+    """Table family: height of the apron box that holds the drawers, metres."""
+    table_drawers: tuple[int, int] = (1, 4)
+    """Table family: inclusive range of drawers side by side."""
+    dresser_drawer_row: tuple[float, float] = (0.14, 0.3)
+    """Dresser family: the top drawer row's share of the inner height."""
+    dresser_drawers: tuple[int, int] = (1, 3)
+    """Dresser family: inclusive range of drawers in the top row."""
+
+    @property
+    def furnished(self) -> bool:
+        """Whether any furniture option (or furniture handle shape) is on (then the layout carries a ``Style``)."""
+        if any(h in FURNITURE_HANDLES for h in self.handles):
+            return True
+        return any(getattr(self, f.name) != f.default for f in fields(self) if f.name in FURNITURE_FIELDS)
 
 
 @dataclass(frozen=True)
@@ -80,6 +137,34 @@ class CabinetLayout:
     colors: dict[str, tuple[float, float, float]] = field(default_factory=dict)
     row_edges: tuple[float, ...] = ()
     col_edges: tuple[float, ...] = ()
+    style: Style | None = None
+    """Furniture extras (base, top, frame, panels, handles, textures); None: a plain box as before."""
+
+
+# The fields added with the furniture randomisation: left out of a config's or layout's record while at
+# their default, so meta.json files and manifest hashes of existing objects and datasets stay the same.
+FURNITURE_FIELDS = ("families", "base_probabilities", "base_height", "leg_size", "top_probability", "top_overhang",
+                    "top_thickness", "frame_probability", "frame_width", "frame_thickness", "overlay_probability",
+                    "panel_probability", "same_handle_probability", "palette_probability", "texture_probability",
+                    "table_width", "table_depth", "table_height", "apron_height", "table_drawers",
+                    "dresser_drawer_row", "dresser_drawers")
+
+
+def config_dict(config: GeneratorConfig) -> dict:
+    """``asdict(config)`` without the furniture fields that are at their default (see ``FURNITURE_FIELDS``)."""
+    out = asdict(config)
+    for f in fields(config):
+        if f.name in FURNITURE_FIELDS and out[f.name] == asdict(GeneratorConfig())[f.name]:
+            out.pop(f.name)
+    return out
+
+
+def layout_dict(layout: CabinetLayout) -> dict:
+    """``asdict(layout)``, without ``style`` when it is None."""
+    out = asdict(layout)
+    if layout.style is None:
+        out.pop("style")
+    return out
 
 
 def _uniform(rng: np.random.Generator, lo_hi: tuple[float, float]) -> float:
@@ -113,17 +198,38 @@ def _handle_uv(rng: np.random.Generator, kind: str, hinge: str | None) -> tuple[
     }[hinge]
 
 
+def front_compartment(config: GeneratorConfig, rng: np.random.Generator, row: int, col: int, box, kind: str,
+                      depth: float, wall: float) -> Compartment:
+    """A drawer or door closing ``box``: hinge, handle, handle position and joint limit drawn from ``rng``."""
+    hinge = str(rng.choice(config.hinges)) if kind == "door" else None
+    handle = str(rng.choice(config.handles))
+    if kind == "drawer":
+        limit = _uniform(rng, config.drawer_travel) * (depth - 2 * wall)
+    else:
+        lim = config.door_side_limit_deg if hinge in ("left", "right") else config.door_flap_limit_deg
+        limit = float(np.deg2rad(_uniform(rng, lim)))
+    return Compartment(row, col, box, kind, hinge, handle, _handle_uv(rng, kind, hinge), limit)
+
+
 def sample_layout(config: GeneratorConfig, rng: np.random.Generator) -> CabinetLayout:
     """Draw one cabinet layout from ``config`` using only ``rng``."""
-    if config.family not in FAMILY_KIND_WEIGHTS:
-        raise ValueError(f"object family {config.family!r} is not one of {sorted(FAMILY_KIND_WEIGHTS)}")
+    # Furniture draws come from a child stream (spawning takes nothing from rng's own stream), so the
+    # draws below stay those of a plain cabinet; without furniture options nothing is spawned at all.
+    extra = rng.spawn(1)[0] if config.furnished else None
+    family = str(extra.choice(config.families)) if config.families else config.family
+    if family not in FAMILY_KIND_WEIGHTS:
+        raise ValueError(f"object family {family!r} is not one of {sorted(FAMILY_KIND_WEIGHTS)}")
+    if family in ("table", "dresser"):
+        from perception.assets.furniture_layout import sample_special
+
+        return sample_special(family, config, rng, extra)
     w, h, d = (_uniform(rng, r) for r in (config.width, config.height, config.depth))
     t = _uniform(rng, config.wall)
     nrows = int(rng.integers(config.rows[0], config.rows[1] + 1))
     ncols = int(rng.integers(config.cols[0], config.cols[1] + 1))
     ys = _edges(rng, -h / 2 + t, h / 2 - t, nrows, t)
     xs = _edges(rng, -w / 2 + t, w / 2 - t, ncols, t)
-    weights = FAMILY_KIND_WEIGHTS[config.family]
+    weights = FAMILY_KIND_WEIGHTS[family]
     kinds, p = list(weights), np.array(list(weights.values()))
     cells = [(r, c) for r in range(nrows) for c in range(ncols)]
     drawn = [str(k) for k in rng.choice(kinds, size=len(cells), p=p / p.sum())]
@@ -136,14 +242,12 @@ def sample_layout(config: GeneratorConfig, rng: np.random.Generator) -> CabinetL
         if kind == "open":
             compartments.append(Compartment(r, c, box, "open"))
             continue
-        hinge = str(rng.choice(config.hinges)) if kind == "door" else None
-        handle = str(rng.choice(config.handles))
-        if kind == "drawer":
-            limit = _uniform(rng, config.drawer_travel) * (d - 2 * t)
-        else:
-            lim = config.door_side_limit_deg if hinge in ("left", "right") else config.door_flap_limit_deg
-            limit = float(np.deg2rad(_uniform(rng, lim)))
-        compartments.append(Compartment(r, c, box, kind, hinge, handle, _handle_uv(rng, kind, hinge), limit))
+        compartments.append(front_compartment(config, rng, r, c, box, kind, d, t))
     colors = {name: tuple(float(v) for v in rng.uniform(lo, hi, size=3))
               for name, lo, hi in (("body", 0.3, 0.95), ("front", 0.2, 0.95), ("handle", 0.05, 0.6))}
-    return CabinetLayout(config.family, w, h, d, t, tuple(compartments), colors, ys, xs)
+    layout = CabinetLayout(family, w, h, d, t, tuple(compartments), colors, ys, xs)
+    if extra is None:
+        return layout
+    from perception.assets.furniture_layout import restyle
+
+    return restyle(layout, config, extra)

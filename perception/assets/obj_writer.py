@@ -69,3 +69,40 @@ def mtl_bytes(material_name: str, rgba: tuple[int, int, int, int]) -> bytes:
     """The MTL file of one diffuse colour, as trimesh's ``SimpleMaterial.to_obj`` writes it."""
     data, _ = SimpleMaterial(diffuse=list(rgba), name=material_name).to_obj(name=material_name)
     return data[f"{material_name}.mtl"]
+
+
+def planar_uvs(mesh: TriMesh, tile: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Unwelded corners of ``mesh`` with planar texture coordinates, for a textured OBJ.
+
+    Returns (3F, 3) positions, (3F, 2) UVs and (3F, 3) normals (each corner its face's normal). Each face
+    is projected along its dominant normal axis; u runs along the mesh's longer remaining extent (the grain
+    of a board follows its length), one texture repeat per ``tile`` metres."""
+    corners = mesh.vertices[mesh.faces].reshape(-1, 3)
+    normals = np.repeat(mesh.face_normals, 3, axis=0)
+    extent = np.ptp(mesh.vertices, axis=0)
+    uv = np.empty((len(corners), 2))
+    dominant = np.repeat(np.abs(mesh.face_normals).argmax(axis=1), 3)
+    for k in range(3):
+        a, b = [i for i in range(3) if i != k]
+        if extent[b] > extent[a]:
+            a, b = b, a
+        rows = dominant == k
+        uv[rows] = corners[rows][:, [a, b]] / tile
+    return corners, uv, normals
+
+
+def textured_obj_text(mesh: TriMesh, mtl_name: str, material_name: str, tile: float = 0.6) -> str:
+    """The OBJ text of ``mesh`` with planar UVs (``planar_uvs``) and flat normals, using ``material_name``."""
+    corners, uv, normals = planar_uvs(mesh, tile)
+    n = len(corners)
+    v = "\n".join(f"v {x:.8f} {y:.8f} {z:.8f}" for x, y, z in corners.tolist())
+    vt = "\n".join(f"vt {a:.6f} {b:.6f}" for a, b in uv.tolist())
+    vn = "\n".join(f"vn {x:.8f} {y:.8f} {z:.8f}" for x, y, z in normals.tolist())
+    f = "\n".join(f"f {i}/{i}/{i} {i + 1}/{i + 1}/{i + 1} {i + 2}/{i + 2}/{i + 2}" for i in range(1, n + 1, 3))
+    return f"mtllib {mtl_name}\nusemtl {material_name}\n{v}\n{vt}\n{vn}\n{f}\n\n"
+
+
+def textured_mtl_bytes(material_name: str, texture: str) -> bytes:
+    """An MTL entry whose diffuse colour is the image file ``texture`` (beside the MTL; white ``Kd``)."""
+    return (f"newmtl {material_name}\nKa 1.00000000 1.00000000 1.00000000\nKd 1.00000000 1.00000000 1.00000000\n"
+            f"Ks 0.10000000 0.10000000 0.10000000\nNs 10.00000000\nmap_Kd {texture}\n").encode()

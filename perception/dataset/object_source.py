@@ -10,6 +10,7 @@ import dataclasses
 from pathlib import Path
 
 from perception.assets.generator import generate_object
+from perception.assets.layout import config_dict
 from perception.assets.real_size import RealSizeConfig, prepare_real_object
 
 REAL_FIELDS = ("folders", "real_size")
@@ -38,11 +39,14 @@ def job_folder(job, i: int, objects_dir: Path) -> Path:
 
 def job_dict(job) -> dict:
     """``asdict(job)``, without ``REAL_FIELDS`` when the job has no real set, so the manifest (and config
-    hash) of a generated job is the one it had before real sets existed."""
+    hash) of a generated job is the one it had before real sets existed; the generator's default-off
+    furniture options are left out too (``layout.config_dict``)."""
     out = dataclasses.asdict(job)
     if job.folders is None:
         for key in REAL_FIELDS:
             out.pop(key)
+    if getattr(job, "generator", None) is not None:
+        out["generator"] = config_dict(job.generator)
     return out
 
 

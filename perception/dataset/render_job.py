@@ -28,7 +28,9 @@ from perception.dataset.laps import Laps
 from perception.dataset.object_source import check_real_set, job_dict, job_folder
 from perception.dataset.shards import ShardWriter, write_shard
 from perception.world.camera import CameraConfig, HeadCamera
-from perception.world.scene import CabinetWorld, SceneConfig
+from perception.world.scene import CabinetWorld, Lighting, SceneConfig, random_lighting
+
+LIGHTINGS = ("fixed", "random")
 from perception.world.views import front_direction, object_bounds, sample_views
 
 
@@ -56,8 +58,12 @@ class RenderJob:
     """How a real set's copies are sized and weighed (unused without ``folders``)."""
     scene: SceneConfig = SceneConfig()
     camera: CameraConfig = CameraConfig()
+    lighting: str = "fixed"
+    """fixed: the scene's default lights; random: per-object jittered lights (``scene.random_lighting``)."""
 
     def __post_init__(self) -> None:
+        if self.lighting not in LIGHTINGS:
+            raise ValueError(f"lighting {self.lighting!r} is not one of {LIGHTINGS}")
         check_at_least(self, 1, "num_objects", "configs", "views", "num_shards")
         check_at_least(self, 0, "seed", "object_seed")
         check_unit_interval(self, "open_probability")
@@ -72,8 +78,18 @@ class RenderJob:
         return job_folder(self, i, objects_dir)
 
     def as_dict(self) -> dict:
-        """The manifest's config (``object_source.job_dict``: a job without a real set as before)."""
-        return job_dict(self)
+        """The manifest's config (``object_source.job_dict``: a job without a real set as before; fixed
+        lighting and default-off furniture options left out, so older datasets keep their config hash)."""
+        out = job_dict(self)
+        if self.lighting == "fixed":
+            out.pop("lighting")
+        return out
+
+    def object_lighting(self, stream: np.random.SeedSequence) -> Lighting:
+        """Object i's lights: the default, or drawn from a child of its stream (its frames' draws unchanged)."""
+        if self.lighting == "fixed":
+            return Lighting()
+        return random_lighting(np.random.default_rng(stream.spawn(1)[0]))
 
 
 def _frame_arrays(n: int, h: int, w: int) -> dict[str, np.ndarray]:
@@ -190,7 +206,7 @@ def render_shard(job: RenderJob, shard: int, out_dir: Path, on_frame: Callable[[
         else:
             desc, meshes = objects(i)
         laps.lap("generate")
-        world = CabinetWorld(desc, job.scene, meshes)
+        world = CabinetWorld(desc, job.scene, meshes, job.object_lighting(streams[i]))
         camera = HeadCamera(world.scene, job.camera)
         laps.lap("build")
         rows = slice(j * frames_per_object, (j + 1) * frames_per_object)

@@ -46,6 +46,33 @@ class SceneConfig:
     """Create a render system (needed for cameras and for URDFs with visuals)."""
 
 
+@dataclass(frozen=True)
+class Lighting:
+    """Render lights: ambient RGB and directional lights (world direction, RGB intensity); the default is
+    the fixed lighting every scene had (the planner's observation model renders with it)."""
+
+    ambient: tuple[float, float, float] = (0.4, 0.4, 0.4)
+    lights: tuple[tuple[tuple[float, float, float], tuple[float, float, float]], ...] = (
+        ((0.5, 0.3, -1.0), (0.8, 0.8, 0.8)),)
+
+
+def random_lighting(rng: np.random.Generator) -> Lighting:
+    """Jittered lighting for dataset renders (domain randomisation): ambient level and tint, a key light
+    from a random azimuth 25-75 degrees above the horizon with random intensity and warm/cool tint, and
+    half the time a dimmer fill light."""
+    def tint(level: float) -> tuple[float, float, float]:
+        return tuple(float(level * v) for v in 1.0 + rng.uniform(-0.12, 0.12, 3))
+
+    ambient = tint(float(rng.uniform(0.15, 0.55)))
+    lights = []
+    for level in (float(rng.uniform(0.4, 1.3)), float(rng.uniform(0.1, 0.5))):
+        azimuth, elevation = rng.uniform(0, 2 * np.pi), np.deg2rad(rng.uniform(25, 75))
+        direction = (-np.cos(elevation) * np.cos(azimuth), -np.cos(elevation) * np.sin(azimuth), -np.sin(elevation))
+        lights.append((tuple(float(v) for v in direction), tint(level)))
+    keep = 2 if rng.random() < 0.5 else 1
+    return Lighting(ambient, tuple(lights[:keep]))
+
+
 _RENDER_KEEPALIVE: list = []
 
 
@@ -80,8 +107,10 @@ class CabinetWorld:
     Joint vectors are (J,) float64 in ``joint_names`` order, which is ``desc.movable_joints`` order.
     """
 
-    def __init__(self, desc: ObjectDescription, config: SceneConfig = SceneConfig(), meshes: dict | None = None):
-        """meshes: ``articulation.read_meshes(desc)`` where the caller already has it."""
+    def __init__(self, desc: ObjectDescription, config: SceneConfig = SceneConfig(), meshes: dict | None = None,
+                 lighting: Lighting = Lighting()):
+        """meshes: ``articulation.read_meshes(desc)`` where the caller already has it; lighting: the render
+        lights (``random_lighting`` for randomised datasets)."""
         self.desc, self.config = desc, config
         systems = [sapien.physx.PhysxCpuSystem()] + ([_render_system()] if config.render else [])
         self.scene = sapien.Scene(systems)
@@ -89,8 +118,9 @@ class CabinetWorld:
         material = sapien.physx.PhysxMaterial(config.friction, config.friction, 0.0)
         self.scene.add_ground(0.0, render=config.render, material=material)
         if config.render:
-            self.scene.set_ambient_light([0.4, 0.4, 0.4])
-            self.scene.add_directional_light([0.5, 0.3, -1.0], [0.8, 0.8, 0.8], shadow=False)
+            self.scene.set_ambient_light(list(lighting.ambient))
+            for direction, color in lighting.lights:
+                self.scene.add_directional_light(list(direction), list(color), shadow=False)
         self.articulation = build_articulation(self.scene, desc, config.density, material, config.joint_friction,
                                                visuals=config.render, meshes=meshes)
         by_name = {j.name: j for j in self.articulation.get_active_joints()}
