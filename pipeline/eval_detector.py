@@ -19,12 +19,13 @@ import dataclasses
 from pathlib import Path
 from typing import Any, Optional
 
+import numpy as np
 import torch
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
 
 import pipeline  # noqa: F401
-from pipeline.files import write_config, write_json_atomic
+from pipeline.files import resolve_checkpoint, write_config, write_json_atomic
 from pipeline.objects import check_object_group, real_folders, real_sources
 from pipeline.schemas import (ModelSchema, ObjectSchema, RefineSchema, dataclass_with_tuples, model_config,
                               refine_config)
@@ -46,6 +47,7 @@ class EvalDetectorSchema:
     real_configs: int = 4
     real_views: int = 4
     real_seed: int = 2
+    sheet_frames: int = 2  # frames per object (real) and per split (held-out) drawn in predictions_*.png; 0: none
     min_pixels: int = 16
     device: str = "cpu"
     num_threads: int = 1
@@ -78,12 +80,20 @@ def render_real(asset: Path, out_dir: Path, image_size: int, configs: int, views
     return out_dir
 
 
+def sheet_frames(data, gts: list[dict], preds: list[dict], n: int, name: str) -> list[tuple]:
+    """Up to ``n`` frames of ``data``, spread over it, as ``prediction_sheet`` draws them."""
+    picks = np.linspace(0, len(data) - 1, n).round().astype(int) if n and len(data) else []
+    return [(data.image(i)[:3].permute(1, 2, 0).numpy(), np.asarray(data.frames[i]["intrinsics"]), gts[i], preds[i],
+             f"{name} #{i}") for i in dict.fromkeys(int(i) for i in picks)]
+
+
 def run(cfg) -> dict:
     """Evaluate on ``dataset`` and on each real object of ``real``; write ``out_dir/metrics.json``."""
     from perception.detector.checkpoint import detector_from, load_checkpoint, training_camera
     from perception.detector.dataset import ShardDataset, read_manifest
     from perception.detector.evaluate import collect, collect_splits, head_only, pooled
     from perception.detector.metrics import opd_metrics
+    from perception.detector.prediction_sheet import prediction_sheet
 
     splits = list(cfg.dataset) if OmegaConf.is_list(cfg.dataset) else [cfg.dataset]
     if not splits:
@@ -100,10 +110,12 @@ def run(cfg) -> dict:
     for key in ("real_configs", "real_views", "num_threads"):
         check_at_least(cfg[key], key, 1)
     check_at_least(cfg.min_pixels, "min_pixels", 0)
+    check_at_least(cfg.sheet_frames, "sheet_frames", 0)
     torch.set_num_threads(int(cfg.num_threads))
     expected = model_config(cfg.model) if cfg.model is not None else None
-    ckpt = load_checkpoint(cfg.checkpoint, expected, cfg.device)
-    model = detector_from(ckpt, cfg.checkpoint, cfg.device)
+    checkpoint = resolve_checkpoint(cfg.checkpoint, "detector", "checkpoint")
+    ckpt = load_checkpoint(checkpoint, expected, cfg.device)
+    model = detector_from(ckpt, checkpoint, cfg.device)
     step, camera = ckpt["step"], training_camera(ckpt)
     mc = model.config
     out_dir = Path(cfg.out_dir)
@@ -114,9 +126,12 @@ def run(cfg) -> dict:
 
     refine = refine_config(cfg.refine)
     dataset_field = OmegaConf.to_container(cfg.dataset) if OmegaConf.is_list(cfg.dataset) else str(cfg.dataset)
-    results = {"checkpoint": str(cfg.checkpoint), "step": step, "model": mc.as_dict(), "dataset": dataset_field,
+    results = {"checkpoint": str(checkpoint), "step": step, "model": mc.as_dict(), "dataset": dataset_field,
                "refine": dataclasses.asdict(refine)}
     collected = collect_splits(model, (dataset(path) for path in splits), cfg.device, cfg.progress, refine)
+    sheet: dict[str, list] = {"heldout": [], "real": []}
+    for path, (gts, preds) in zip(splits, collected):
+        sheet["heldout"] += sheet_frames(dataset(path), gts, preds, cfg.sheet_frames, Path(path).name)
     per_split = {str(path): opd_metrics(*c) for path, c in zip(splits, collected)}
     gts, preds = pooled(collected)
     results["heldout"] = opd_metrics(gts, preds)
@@ -135,11 +150,14 @@ def run(cfg) -> dict:
                              cfg.real_configs, cfg.real_views, cfg.real_seed, camera, float(cfg.real.density))
         gts, preds = collect(model, dataset(folder), cfg.device, progress=cfg.progress, refine=refine)
         real[original.name] = opd_metrics(gts, preds)
+        sheet["real"] += sheet_frames(dataset(folder), gts, preds, cfg.sheet_frames, original.name)
         pooled_gt += gts
         pooled_pred += preds
     if real:
         results["real"] = {"pooled": opd_metrics(pooled_gt, pooled_pred),
                            "pooled_head_only": opd_metrics(pooled_gt, head_only(pooled_pred)), **real}
+    results["pictures"] = [str(prediction_sheet(frames, out_dir / f"predictions_{name}.png"))
+                           for name, frames in sheet.items() if frames]
     write_json_atomic(out_dir / "metrics.json", results, indent=1)
     line = lambda m: " ".join(f"{k}={m[k]:.3f}" for k in ("PDet", "M", "MA", "MAO"))  # noqa: E731
     for path, m in results.get("heldout_splits", {}).items():
@@ -148,7 +166,7 @@ def run(cfg) -> dict:
           f"(motion head alone: {line(results['heldout_head_only'])})")
     if real:
         print(f"real {cfg.real.name} ({len(real)} objects, pooled): {line(results['real']['pooled'])}")
-    print(f"wrote {out_dir / 'metrics.json'}")
+    print(f"wrote {out_dir / 'metrics.json'}" + "".join(f", {p}" for p in results["pictures"]))
     return results
 
 

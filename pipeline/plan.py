@@ -66,7 +66,7 @@ class PlanSchema:
     seed: int = 0
     object_seed: int = _SETUP.object_seed
     object: Optional[ObjectSchema] = None  # real objects (object=real_val, object=partnet_mobility object.root=..)
-    belief: str = _SETUP.belief  # oracle | detector | a belief file of pipeline.belief, or a folder of them
+    belief: Any = _SETUP.belief  # oracle | detector | a belief file of pipeline.belief, a folder of them, or a list of files and folders
     affordance_checkpoint: Optional[str] = None  # a U-Net run dir or step file: biases the pulls' grasps
     device: str = "cpu"
     draw_episodes: int = 1  # episode_<e>.png (renders before/after each action, belief) for the first episodes

@@ -45,8 +45,13 @@ def load_belief_file(path: str | Path) -> BeliefFile:
     return BeliefFile(belief, folder, path)
 
 
-def belief_files(path: str | Path) -> list[Path]:
-    """``[path]`` for a belief file, a folder's ``*.npz`` in name order for a folder (at least one)."""
+def belief_files(path: str | Path | list) -> list[Path]:
+    """``[path]`` for a belief file, a folder's ``*.npz`` in name order for a folder (at least one); a list of
+    files and folders gives theirs, in list order."""
+    if isinstance(path, (list, tuple)):
+        if not path:
+            raise FileNotFoundError("belief=[]: give a belief file or folder (or a list of them)")
+        return [f for p in path for f in belief_files(p)]
     path = Path(path)
     if path.is_file():
         return [path]

@@ -62,11 +62,16 @@ def contact_sheet(dataset: str | Path, out_png: str | Path, max_frames: int = 16
         ax.set_xlim(0, rgb.shape[1])
         ax.set_ylim(rgb.shape[0], 0)
         ax.set_title(f"{frame['object']} #{frame['image_id']}", fontsize=6)
+    return save_figure(fig, out_png, dpi=100)
+
+
+def save_figure(fig, out_png: str | Path, dpi: int) -> Path:
+    """Lay out, write (to a temporary name, then rename: a kill leaves no half file) and close ``fig``."""
     fig.tight_layout()
     out_png = Path(out_png)
     out_png.parent.mkdir(parents=True, exist_ok=True)
     tmp = out_png.with_name(f".{out_png.stem}.tmp-{os.getpid()}.png")
-    fig.savefig(tmp, dpi=100)
+    fig.savefig(tmp, dpi=dpi)
     plt.close(fig)
     os.replace(tmp, out_png)
     return out_png

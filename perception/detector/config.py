@@ -122,6 +122,9 @@ class TrainConfig:
     mirror TTA at inference (``DetectorConfig.flip_tta``; measured: docs/results.md)."""
     seed: int = 0
     """Seeds weight init, batch order and the sampling inside Mask R-CNN."""
+    init_from: str | None = None
+    """A detector checkpoint whose weights start the training (fine-tuning; its optimizer state is not used and
+    the motion-type counts are the new data's); None: the seeded random initialisation."""
 
     def __post_init__(self) -> None:
         check_at_least(self, 1, "steps", "batch_size", "checkpoint_every", "log_every")

@@ -21,9 +21,9 @@ from torch.utils.tensorboard import SummaryWriter
 from torchvision.utils import draw_segmentation_masks
 from tqdm import tqdm
 
-from perception.checkpoint_io import CheckpointError, checkpoint_path, resume_checkpoint, save_atomic
+from perception.checkpoint_io import CheckpointError, checkpoint_path, latest_checkpoint, resume_checkpoint, save_atomic
 from perception.config_checks import strict_dumps
-from perception.detector.checkpoint import KIND, checked_checkpoint, model_state
+from perception.detector.checkpoint import KIND, checked_checkpoint, load_checkpoint, model_state
 from perception.detector.config import DetectorConfig, TrainConfig
 from perception.detector.dataset import ShardDataset, TrainingSet, collate, mirror
 from perception.detector.model import PartDetector
@@ -114,6 +114,11 @@ def train_detector(dataset_dir: str | Path | Sequence[str | Path], out_dir: str 
         optimizer = torch.optim.AdamW(model.parameters(), lr=cfg.lr, weight_decay=cfg.weight_decay, fused=True)
         scheduler = torch.optim.lr_scheduler.LambdaLR(optimizer, lambda s: lr_factor(s, cfg))
         start = 0
+        if cfg.init_from:
+            source = Path(cfg.init_from)
+            source = latest_checkpoint(source) or source if source.is_dir() else source
+            model.load_state_dict(model_state(load_checkpoint(source, model_cfg, device), model))
+            model.type_counts.copy_(data.type_counts())
         resume, ckpt = resume_checkpoint(out_dir, KIND, device)
         if resume is not None:
             ckpt = checked_checkpoint(ckpt, model_cfg, resume)

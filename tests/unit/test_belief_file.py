@@ -28,6 +28,8 @@ def test_belief_file_round_trip_keeps_object_and_views(tmp_path, cabinet_belief)
     assert np.array_equal(loaded.belief.extrinsics, belief.extrinsics)
     assert np.array_equal(loaded.belief.axis, belief.axis) and np.array_equal(loaded.belief.segments, belief.segments)
     assert belief_files(path) == [path] == belief_files(path.parent)
+    other = belief.save(tmp_path / "more" / "belief_000.npz")
+    assert belief_files([str(other.parent), path]) == [other, path]  # a list: its files in list order
 
 
 def test_incomplete_or_unknown_files_are_refused(tmp_path, cabinet_belief):
@@ -52,6 +54,8 @@ def test_belief_paths_name_what_is_expected(tmp_path):
         belief_files(tmp_path / "nothing")
     with pytest.raises(FileNotFoundError, match="a folder without belief files"):
         belief_files(tmp_path)
+    with pytest.raises(FileNotFoundError, match=r"belief=\[\]"):
+        belief_files([])
 
 
 def test_execution_camera_pose_from_view_0():
