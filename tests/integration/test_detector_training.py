@@ -119,6 +119,24 @@ def test_resume_continues_at_the_same_step_with_the_same_loss(tiny_dataset, tmp_
     assert torch.equal(state, torch.get_rng_state())
 
 
+def test_init_from_starts_from_the_checkpoints_weights_not_its_optimizer(tiny_dataset, tmp_path):
+    from perception.detector.checkpoint import load_checkpoint
+    from perception.detector.train import train_detector
+
+    cfg = TrainConfig(steps=2, batch_size=1, checkpoint_every=2, warmup_steps=1, image_every=0, min_pixels=4, seed=3)
+    base = train_detector(tiny_dataset, tmp_path / "base", TINY, cfg, progress=False)
+    zero_lr = dataclasses.replace(cfg, steps=1, lr=1e-12, init_from=str(tmp_path / "base"))  # a run folder: its latest
+    tuned = train_detector(tiny_dataset, tmp_path / "tuned", TINY, zero_lr, progress=False)
+    before, after = load_checkpoint(base["checkpoint"]), load_checkpoint(tuned["checkpoint"])
+    assert after["step"] == 1 and after["identity"]["train"]["init_from"] == str(tmp_path / "base")
+    for k, v in before["model"].items():  # at a vanishing learning rate the weights stay the source's
+        assert torch.allclose(v.float(), after["model"][k].float(), atol=1e-6), k
+    fresh = train_detector(tiny_dataset, tmp_path / "fresh", TINY, dataclasses.replace(zero_lr, init_from=None),
+                           progress=False)
+    fresh_w = load_checkpoint(fresh["checkpoint"])["model"]
+    assert any(not torch.allclose(fresh_w[k].float(), v.float()) for k, v in before["model"].items())
+
+
 def test_checkpoint_from_another_model_config_is_refused(tiny_dataset, tmp_path):
     from perception.detector.checkpoint import CheckpointError, load_detector
     from perception.detector.train import train_detector
@@ -173,6 +191,8 @@ def test_stages_train_then_eval_write_metrics(tiny_dataset, tmp_path):
     assert pooled["heldout"]["PDet"] == pytest.approx(result["heldout"]["PDet"])
     assert list(pooled["heldout_splits"].values())[0] == result["heldout"]
     assert (tmp_path / "run" / "train_config.yaml").is_file()
+    assert [Path(q).name for q in metrics["pictures"]] == ["predictions_heldout.png"]  # truth | detections
+    assert Path(metrics["pictures"][0]).stat().st_size > 1000
 
 
 def test_eval_stage_scores_a_real_set(tiny_dataset, tmp_path, real_asset):
