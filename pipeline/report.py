@@ -43,7 +43,7 @@ def _last_loss(result: dict) -> str:
 
 def _made(name: str, result: dict, folder: Path) -> str:
     """One line on what stage ``name`` produced (from its result, else its folder's files)."""
-    if name in ("render", "collect_interactions"):
+    if name in ("render", "render_heldout", "collect_interactions"):
         m = result.get("manifest") or _read_json(folder / "manifest.json") or {}
         shards = m.get("shards", [])
         made = f"{m.get('frames', '?')} frames of {len(m.get('objects', []))} objects in {len(shards)} shard(s)"
@@ -53,7 +53,11 @@ def _made(name: str, result: dict, folder: Path) -> str:
     if name in ("train_detector", "train_affordance"):
         checkpoint = Path(str(result.get("checkpoint"))).name
         return f"{result.get('step', '?')} steps{_last_loss(result)}; checkpoint {checkpoint}"
-    if name == "belief":
+    if name == "eval_detector":
+        parts = [f"{label} PDet {m['PDet']:.3f}, MA {m['MA']:.3f}" for label, m in
+                 (("held-out", result.get("heldout")), ("real", (result.get("real") or {}).get("pooled"))) if m]
+        return "; ".join(parts)
+    if name in ("belief", "belief_real"):
         objects = result.get("objects", [])
         parts = ", ".join(f"{o.get('particles')} particles / {o.get('links')} links" for o in objects[:3])
         return f"{len(objects)} belief files" + (f" ({parts}{', ...' if len(objects) > 3 else ''})" if parts else "")
@@ -66,9 +70,10 @@ def _made(name: str, result: dict, folder: Path) -> str:
     return ""
 
 
-def _metrics(folder: Path, keys: tuple[str, ...], what: str, command: str) -> str:
-    """A table of the held-out metrics files under ``folder/eval/``, or a "not evaluated" line."""
-    files = sorted(folder.glob("eval/*/metrics.json"))
+def _metrics(folder: Path, keys: tuple[str, ...], what: str, command: str, files: list[Path] | None = None) -> str:
+    """A table of the held-out metrics ``files`` (default: those under ``folder/eval/``; real objects each and
+    pooled where scored), or a "not evaluated" line."""
+    files = sorted(folder.glob("eval/*/metrics.json")) if files is None else files
     if not files:
         return (f"<p>{_e(what)}: not evaluated by the run (<code>{_e(command)}</code> writes one under "
                 f"{_e(folder / 'eval')}; the report of the next run shows it).</p>")
@@ -77,7 +82,9 @@ def _metrics(folder: Path, keys: tuple[str, ...], what: str, command: str) -> st
         m = json.loads(f.read_text())
         splits = [("held-out", m.get("heldout", m))]
         if isinstance(m.get("real"), dict) and "pooled" in m["real"]:
-            splits.append(("real, pooled", m["real"]["pooled"]))
+            each = [k for k in m["real"] if not k.startswith("pooled")]
+            splits += [(f"real {k}", m["real"][k]) for k in each if len(each) > 1]
+            splits.append(("real, pooled" if len(each) > 1 else f"real {', '.join(each)}", m["real"]["pooled"]))
         for label, values in splits:
             cells = "".join(f"<td>{values[k]:.3f}</td>" if isinstance(values.get(k), (int, float)) else "<td></td>"
                             for k in keys)
@@ -128,7 +135,20 @@ def write_report(summary: dict, path: Path) -> Path:
             "<h2>Stages</h2><table><tr><th>stage</th><th>time</th><th>made</th><th>folder</th></tr>"
             + "".join(rows) + "</table>"]
     body.append("<h2>Models</h2>")
-    if "train_detector" in folders:
+    detector = summary.get("detector") or {}
+    if detector.get("checkpoint"):
+        card = Path(detector["checkpoint"]).with_suffix(".json")
+        made = (_read_json(card) or {}).get("command", "")
+        body.append(f"<p>Detector: the shipped checkpoint <code>{_e(detector['checkpoint'])}</code> (sha256 "
+                    f"{_e(str(detector.get('sha256', ''))[:12])}); how it was made: <code>{_e(card.name)}</code>"
+                    + (f", <code>{_e(made)}</code>" if made else "") + ".</p>")
+    if "eval_detector" in folders:
+        metrics = folders["eval_detector"] / "metrics.json"
+        body.append(_metrics(folders["eval_detector"], DETECTOR_KEYS, "Detector on objects it never trained on",
+                             "python -m pipeline.eval_detector", [metrics] if metrics.is_file() else []))
+        body += [_img(p, f"detector: truth | detections, {p.stem.split('_', 1)[-1]}")
+                 for p in sorted(folders["eval_detector"].glob("predictions_*.png"))]
+    elif "train_detector" in folders:
         ckpt = (stages["train_detector"].get("result") or {}).get("checkpoint", "<ckpt>")
         body.append(_metrics(folders["train_detector"], DETECTOR_KEYS, "Detector",
                              f"python -m pipeline.eval_detector checkpoint={ckpt} dataset=<held-out render dir>"))
@@ -138,8 +158,8 @@ def write_report(summary: dict, path: Path) -> Path:
                              f"python -m pipeline.eval_affordance checkpoint={ckpt}"))
     if "belief" in folders:
         body.append("<h2>Beliefs</h2>")
-        pictures = sorted(folders["belief"].glob("belief_*.png"))
-        body += [_img(p, p.name) for p in pictures] or ["<p>No belief pictures.</p>"]
+        pictures = [(b, p) for b in ("belief", "belief_real") if b in folders for p in sorted(folders[b].glob("belief_*.png"))]
+        body += [_img(p, f"{b}/{p.name}") for b, p in pictures] or ["<p>No belief pictures.</p>"]
     if "plan" in folders:
         body.append("<h2>Episodes</h2>")
         records = _episodes(folders["plan"])

@@ -64,3 +64,25 @@ def test_report_is_self_contained_and_names_stages_and_outcomes(tmp_path):
     assert "success" in page and "lost: wrong_open" in page and "PullH:1(0.1, 0.2)" in page
     assert re.findall(r'<td class="(ok|lost)">', page) == ["ok", "lost"]  # this run's records, one per episode
     assert "episode 1: lost: wrong_open</figcaption>" in page  # the strip's caption
+
+
+def test_report_of_a_run_with_the_shipped_detector_shows_its_held_out_and_real_scores(tmp_path):
+    summary = fake_run(tmp_path)
+    for name in ("render", "train_detector"):
+        del summary["stages"][name]
+    folder = tmp_path / "eval_detector_abc"
+    folder.mkdir()
+    metrics = {"heldout": {"PDet": 0.81, "M": 0.8, "MA": 0.71, "MAO": 0.7},
+               "real": {"pooled": {"PDet": 0.66, "M": 0.6, "MA": 0.55, "MAO": 0.5},
+                        "40147": {"PDet": 0.66, "M": 0.6, "MA": 0.55, "MAO": 0.5}}}
+    (folder / "metrics.json").write_text(json.dumps(metrics))
+    tiny_png(folder / "predictions_real.png")
+    summary["stages"]["eval_detector"] = {"seconds": 2.0, "reused": False, "out_dir": str(folder), "result": metrics}
+    card = tmp_path / "detector_r18_small.json"
+    card.write_text(json.dumps({"command": "python -m pipeline.export_detector checkpoint=c out=o"}))
+    summary["detector"] = {"checkpoint": str(card.with_suffix(".pt")), "sha256": "0123456789abcdef"}
+    page = write_report(summary, Path(summary["report"])).read_text()
+    assert "held-out PDet 0.810, MA 0.710; real PDet 0.660, MA 0.550" in page  # the stage row
+    assert "<td>real 40147</td><td>0.660</td>" in page and "<td>held-out</td><td>0.810</td>" in page
+    assert "the shipped checkpoint" in page and "0123456789ab" in page and "pipeline.export_detector" in page
+    assert "detector: truth | detections, real</figcaption>" in page
