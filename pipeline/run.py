@@ -170,7 +170,7 @@ def run(cfg: DictConfig) -> dict:
                                                       root, fns[name], salt if after_detector else "")
     metrics = json.loads((up["eval_detector"] / "metrics.json").read_text())
     summary["detector"]["metrics"] = {k: metrics[k] for k in ("heldout", "real") if k in metrics}
-    planned, bel = up["plan"], up["belief"]
+    planned = up["plan"]
     results = json.loads((planned / "results.json").read_text())
     summary["plan"] = {k: results[k] for k in ("mean", "stderr", "success_rate", "drag_rate", "mean_steps",
                                                 "mean_decision_seconds", "perception_misses", "episodes")}
