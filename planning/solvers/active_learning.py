@@ -20,6 +20,7 @@ from planning.solvers.entropy_bonus import (
     histogram_mode,
     validate_entropy_fields,
 )
+from planning.solvers.macro import macro_model
 from planning.solvers.pomcpow import POMCPOW, POMCPOWConfig
 
 
@@ -81,7 +82,7 @@ class ActiveLearning:
     def __init__(self, domain: POMDP, config: ActiveLearningConfig = ActiveLearningConfig()) -> None:
         self.domain = domain
         self.config = config
-        bonus = entropy_bonus_for(domain, config)
+        bonus = entropy_bonus_for(macro_model(domain, config.max_repeat), config)  # steps macros too
         # Phase 1 rolls out at random: the task heuristic says nothing about information.
         info_search = POMCPOWConfig(**{**_search_fields(config), "max_depth": config.phase1_depth, "rollout": "random"})
         self.explore = POMCPOW(InformationOnly(domain, config.terminal_penalty), info_search, belief_reward=bonus)

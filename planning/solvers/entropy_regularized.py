@@ -9,6 +9,7 @@ from typing import ClassVar
 from planning.core.belief import ParticleBelief
 from planning.core.pomdp import POMDP
 from planning.solvers.entropy_bonus import entropy_bonus_for, validate_entropy_fields
+from planning.solvers.macro import macro_model
 from planning.solvers.pomcpow import POMCPOW, POMCPOWConfig
 
 
@@ -38,7 +39,7 @@ class EntropyRegularized:
     def __init__(self, domain: POMDP, config: EntropyRegularizedConfig = EntropyRegularizedConfig()) -> None:
         self.domain = domain
         self.config = config
-        bonus = entropy_bonus_for(domain, config)
+        bonus = entropy_bonus_for(macro_model(domain, config.max_repeat), config)  # steps macros too
         self.search = POMCPOW(domain, config, belief_reward=bonus)
 
     def plan(self, belief: ParticleBelief, rng) -> tuple[tuple, dict]:

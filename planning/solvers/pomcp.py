@@ -15,6 +15,7 @@ from planning.core.observations import discretize_observation
 from planning.core.pomdp import POMDP
 from planning.core.random_source import FastRandom
 from planning.core.spaces import finite_actions
+from planning.solvers.macro import Macro, macro_model, primitive_of, repeat_ladder
 from planning.solvers.common import (
     SearchBudget,
     check_rollout,
@@ -46,6 +47,13 @@ class POMCPConfig:
     """Grid values per continuous action parameter (continuous domains only)."""
     obs_bin: float = 1.0
     """Bin width for continuous observations (continuous domains only)."""
+    max_repeat: int = 1
+    """Temporal abstraction (as POMCPOW's): every action is also offered repeated k = 2, 4, ... max_repeat
+    times (discounted rewards summed, last observation kept; planning.solvers.macro); the episode executes
+    the primitive of the best. 1: off."""
+    repeat_actions: str = "continuous"
+    """Which actions are offered repeated: ``continuous`` those with (gridded) continuous parameters, ``all``
+    every action (as POMCPOW's field)."""
 
     def __post_init__(self) -> None:
         SearchBudget(self.num_sims, self.max_seconds)
@@ -53,6 +61,10 @@ class POMCPConfig:
         check_rollout("pomcp", self.rollout)
         if self.action_values < 1:
             raise ValueError(f"pomcp.action_values must be >= 1, got {self.action_values}")
+        if self.max_repeat < 1:
+            raise ValueError(f"pomcp.max_repeat must be >= 1, got {self.max_repeat}")
+        if self.repeat_actions not in ("continuous", "all"):
+            raise ValueError(f"pomcp.repeat_actions={self.repeat_actions!r}, expected continuous or all")
         if not self.obs_bin > 0:
             raise ValueError(f"pomcp.obs_bin must be > 0, got {self.obs_bin}")
 
@@ -66,10 +78,11 @@ class _VNode:
 
 
 class _QNode:
-    __slots__ = ("action", "n", "q", "children")
+    __slots__ = ("action", "n", "q", "children", "repeat")
 
     def __init__(self, action) -> None:
         self.action = action
+        self.repeat = action.repeat if type(action) is Macro else 1
         self.n = 0
         self.q = 0.0
         self.children: dict = {}
@@ -82,6 +95,10 @@ class POMCP:
         self.domain = domain
         self.config = config
         self.actions = list(finite_actions(domain.action_schema, config.action_values))
+        self.model = macro_model(domain, config.max_repeat)
+        n_choices = len(domain.action_schema.discrete)
+        repeatable = [a for a in self.actions if config.repeat_actions == "all" or len(a) > n_choices]
+        self.actions += [Macro(a, k) for k in repeat_ladder(config.max_repeat)[1:] for a in repeatable]
         self.c = default_ucb_c(domain, config.ucb_c)
         self.continuous_obs = domain.info.continuous_observations
         require_heuristic(domain, config.rollout)
@@ -115,7 +132,7 @@ class POMCP:
         best = max((q for q in root.children or () if q.n > 0), key=lambda q: q.q)
         self._reused = root if self.config.reuse_tree else None
         seconds = time.perf_counter() - t0
-        return best.action, {
+        return primitive_of(best.action), {
             "simulations": sims,
             "seconds": seconds,
             "depth_reached": depth_reached,
@@ -126,8 +143,8 @@ class POMCP:
 
     def _simulate(self, state, node: _VNode, depth: int, rng: FastRandom) -> int:
         """Run one simulation down the tree from ``node``; returns the deepest tree depth reached."""
-        domain = self.domain
-        gamma = domain.info.discount
+        model = self.model
+        gamma = model.info.discount
         max_depth = self._depth
         path: list[tuple[_VNode, _QNode, float]] = []
         reached = depth
@@ -136,14 +153,15 @@ class POMCP:
             if depth >= max_depth:
                 break
             if node.children is None:  # a new leaf: expand it and estimate by rollout
-                node.children = [_QNode(a) for a in self.actions]
+                left = max_depth - depth  # macros longer than the steps left are not offered here
+                node.children = [_QNode(a) for a in self.actions if type(a) is not Macro or a.repeat <= left]
                 node.n += 1
                 value = self._rollout(state, max_depth - depth, rng)
                 break
             qnode = self._select(node)
-            state, obs, reward, done = domain.step(state, qnode.action, rng)
+            state, obs, reward, done = model.step(state, qnode.action, rng)
             path.append((node, qnode, reward))
-            reached = depth + 1
+            reached = depth + qnode.repeat
             if done:
                 break
             key = discretize_observation(obs, self.config.obs_bin) if self.continuous_obs else obs
@@ -151,9 +169,9 @@ class POMCP:
             if child is None:
                 child = qnode.children[key] = _VNode()
             node = child
-            depth += 1
+            depth += qnode.repeat
         for vnode, qnode, reward in reversed(path):
-            value = reward + gamma * value
+            value = reward + (gamma if qnode.repeat == 1 else gamma**qnode.repeat) * value
             vnode.n += 1
             qnode.n += 1
             qnode.q += (value - qnode.q) / qnode.n

@@ -29,10 +29,18 @@ from planning.solvers.common import (
     validate_common,
 )
 from planning.solvers.leaf_belief import belief_heuristic_rollout, next_leaf_belief, root_leaf_belief
-from planning.solvers.tree import ActionNode, BeliefNode, most_visited, select_action, tree_stats
+from planning.solvers.macro import macro_model, primitive_of, repeat_ladder
+from planning.solvers.tree import (
+    ActionNode,
+    BeliefNode,
+    lower_confidence_best,
+    most_visited,
+    select_action,
+    tree_stats,
+)
 
 
-FINAL_ACTIONS = ("q", "visits")
+FINAL_ACTIONS = ("q", "visits", "lcb")
 
 
 @dataclass(frozen=True)
@@ -72,10 +80,26 @@ class POMCPOWConfig:
     backup: str = "mean"
     """Value a belief node passes up: ``mean`` the simulation's return (POMCP); ``max`` its best action's
     value (max at decisions, mean over observations), which keeps deep exploration of a good branch from
-    diluting it below fresh, optimistically rolled-out siblings."""
+    diluting it below fresh, optimistically rolled-out siblings; ``robust`` the value of its most visited
+    action (ties by value), which exploration does not dilute either and one lucky few-visit child cannot
+    inflate."""
+    bonus_refresh: bool = False
+    """Re-estimate an action's belief-dependent bonus as it is revisited (at visits 1, 2, 4, ...), averaging
+    the draws, instead of freezing the first ``observation_samples``-draw estimate. False: estimated once."""
+    max_repeat: int = 1
+    """Temporal abstraction: a new tree action also draws a repeat count k in 1, 2, 4, ... max_repeat (the
+    primitive run k times, discounted rewards summed, last observation kept; planning.solvers.macro), which
+    HPW / action widening widen like a continuous parameter. The episode still executes one primitive per
+    decision. 1: off (every tree action is one primitive step)."""
+    repeat_actions: str = "continuous"
+    """Which actions take a repeat count when ``max_repeat`` > 1: ``continuous`` those with continuous
+    parameters (k is widened with them); ``all`` every action, parameterless ones too -- on a finite schema
+    that multiplies the branching UCB must try in full, which cost tiger returns (docs/results.md, issue 20)."""
     final_action: str = "q"
     """How the root action is chosen: ``q`` the highest value estimate; ``visits`` the most simulated (robust
-    under widening, where a fresh child seen once by a rollout can carry an optimistic value)."""
+    under widening, where a fresh child seen once by a rollout can carry an optimistic value); ``lcb`` the
+    highest lower confidence bound q - c sqrt(log N / n), UCB's mirror with the same c (an action whose
+    value rests on a few lucky rollouts, e.g. an irreversible one under a rare hypothesis, cannot win)."""
 
     def __post_init__(self) -> None:
         SearchBudget(self.num_sims, self.max_seconds)
@@ -86,8 +110,12 @@ class POMCPOWConfig:
         check_rollout(name, self.rollout, ("random", "heuristic", "belief_heuristic"))
         if self.leaf_particles < 1:
             raise ValueError(f"{name}.leaf_particles must be >= 1, got {self.leaf_particles}")
-        if self.backup not in ("mean", "max"):
-            raise ValueError(f"{name}.backup={self.backup!r}, expected mean or max")
+        if self.backup not in ("mean", "max", "robust"):
+            raise ValueError(f"{name}.backup={self.backup!r}, expected mean, max or robust")
+        if self.max_repeat < 1:
+            raise ValueError(f"{name}.max_repeat must be >= 1, got {self.max_repeat}")
+        if self.repeat_actions not in ("continuous", "all"):
+            raise ValueError(f"{name}.repeat_actions={self.repeat_actions!r}, expected continuous or all")
         if self.final_action not in FINAL_ACTIONS:
             raise ValueError(f"{name}.final_action={self.final_action!r}, expected one of {FINAL_ACTIONS}")
         for field in ("k_action", "k_obs"):
@@ -96,6 +124,10 @@ class POMCPOWConfig:
         for field in ("alpha_action", "alpha_obs"):
             if not 0 <= getattr(self, field) <= 1:
                 raise ValueError(f"{name}.{field} must be in [0, 1], got {getattr(self, field)}")
+
+
+def _visits_then_value(a: ActionNode) -> tuple[int, float]:
+    return a.n, a.q
 
 
 class POMCPOW:
@@ -109,6 +141,9 @@ class POMCPOW:
     ) -> None:
         self.domain = domain
         self.config = config
+        self.model = macro_model(domain, config.max_repeat)  # steps Macro actions too when macros are on
+        self.repeats = repeat_ladder(config.max_repeat)
+        self.repeat_all = config.repeat_actions == "all"
         self.c = default_ucb_c(domain, config.ucb_c)
         require_heuristic(domain, config.rollout)
         self.belief_reward = belief_reward
@@ -120,7 +155,7 @@ class POMCPOW:
         self.continuous_obs = domain.info.continuous_observations
         self._depth = config.max_depth
         self.belief_leaves = config.rollout == "belief_heuristic"
-        self.loglik = getattr(domain, "obs_log_likelihood", None)
+        self.loglik = getattr(self.model, "obs_log_likelihood", None)
         if self.continuous_obs and self.loglik is None:
             raise ValueError(f"pomcpow needs obs_log_likelihood for continuous observations ({domain.info.name})")
 
@@ -147,12 +182,15 @@ class POMCPOW:
             sims += 1
         if self.config.final_action == "visits":
             best = most_visited(root, len(self.schema.discrete))
+        elif self.config.final_action == "lcb":
+            best = lower_confidence_best(root, self.c)
         else:
             best = max((a for a in root.actions if a.n > 0), key=lambda a: a.q)
         info = {"simulations": sims, "seconds": time.perf_counter() - t0, "depth_reached": deepest}
         info.update(tree_stats(root))
         info["chosen_bonus"] = best.bonus or 0.0
-        return best.action, info
+        info["chosen_repeat"] = best.repeat
+        return primitive_of(best.action), info  # receding horizon: the first step of the best macro
 
     def _simulate(self, state, node: BeliefNode, rng: FastRandom) -> int:
         """One simulation from ``node`` (iterative: a path of (belief node, action node, reward) is backed up)."""
@@ -162,23 +200,24 @@ class POMCPOW:
         depth, value = 0, 0.0
         reward_fn = self._belief_reward
         max_depth = self._depth
+        refresh = cfg.bonus_refresh and reward_fn is not None
         while depth < max_depth:
-            anode = select_action(self, node, rng)
-            if anode.bonus is None:
-                has_summary = reward_fn is not None and node.summary is not None
-                anode.bonus = reward_fn.expected(node.summary, anode.action, rng) if has_summary else 0.0
+            anode = select_action(self, node, rng, max_depth - depth)
+            if anode.bonus is None or (refresh and anode.n == anode.bonus_next):
+                self._estimate_bonus(node, anode, rng)
             onode, state, reward, done, new = self._transition(node, anode, state, rng)
             path.append((node, anode, reward))
-            depth += 1
+            depth += anode.repeat  # model steps, so the horizon counts a macro's k steps
             if done:
                 break
             if new:
                 value = self._rollout(state, max_depth - depth, rng, onode)
                 break
             node = onode
-        max_backup = cfg.backup == "max"
+        max_backup, robust_backup = cfg.backup == "max", cfg.backup == "robust"
         for bnode, anode, reward in reversed(path):
-            value = reward + anode.bonus + gamma * value  # domain reward plus the belief-dependent reward
+            discount = gamma if anode.repeat == 1 else gamma ** anode.repeat  # what follows a macro: g^k
+            value = reward + anode.bonus + discount * value  # domain reward plus the belief-dependent reward
             bnode.n += 1
             anode.n += 1
             anode.q += (value - anode.q) / anode.n
@@ -188,7 +227,25 @@ class POMCPOW:
                     stat[1] += (value - stat[1]) / stat[0]
             if max_backup:  # the belief node's value is its best action's, not this simulation's return
                 value = max(a.q for a in bnode.actions if a.n > 0)
+            elif robust_backup:  # ... or its most visited action's
+                value = max(bnode.actions, key=_visits_then_value).q
         return depth
+
+    def _estimate_bonus(self, node: BeliefNode, anode: ActionNode, rng) -> None:
+        """Set, or with ``bonus_refresh`` average in one more draw of, E_o[belief-dependent reward] of ``anode``.
+
+        Refreshes fall at visits 1, 2, 4, 8, ... (``bonus_next`` is the next visit count to refresh
+        at), so a node visited n times holds about log2(n) + 1 estimates at that many times the first cost.
+        """
+        reward_fn = self._belief_reward
+        has_summary = reward_fn is not None and node.summary is not None
+        estimate = reward_fn.expected(node.summary, anode.action, rng) if has_summary else 0.0
+        if anode.bonus is None:
+            anode.bonus, anode.bonus_next = estimate, 1
+            return
+        draws = anode.bonus_next.bit_length()  # estimates so far, at visits 0 (first), 1, 2, 4, ...
+        anode.bonus += (estimate - anode.bonus) / (draws + 1)
+        anode.bonus_next *= 2
 
     def _transition(self, node: BeliefNode, anode: ActionNode, state, rng: FastRandom):
         """Step the model and place the result under an observation child of ``anode``.
@@ -196,7 +253,7 @@ class POMCPOW:
         Returns (obs node, next state, reward, done, whether the obs node is new).
         """
         cfg = self.config
-        sp, obs, reward, done = self.domain.step(state, anode.action, rng)
+        sp, obs, reward, done = self.model.step(state, anode.action, rng)
         if self.continuous_obs and len(anode.obs_list) > cfg.k_obs * anode.n ** cfg.alpha_obs:
             onode = anode.pick_observation(rng)
             weight = math.exp(self.loglik(onode.obs, sp, anode.action))  # the node's own observation
@@ -218,7 +275,7 @@ class POMCPOW:
                 onode.summary = reward_fn.next_belief(node.summary, anode.action, obs, rng)
             if self.belief_leaves and not done:
                 onode.leaf_belief = next_leaf_belief(
-                    self.domain, node.leaf_belief, anode.action, obs, sp, cfg.leaf_particles, rng,
+                    self.model, node.leaf_belief, anode.action, obs, sp, cfg.leaf_particles, rng,
                     self.loglik if self.continuous_obs else None)
         onode.m += 1
         anode.m_total += 1

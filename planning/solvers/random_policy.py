@@ -15,6 +15,8 @@ class RandomConfig:
     """Ignored (kept so one ``solver.num_sims=`` override applies to every solver)."""
     rollout: str = "random"
     """Ignored (kept so one ``solver.rollout=`` override applies to every solver)."""
+    max_repeat: int = 1
+    """Ignored (kept so one ``solver.max_repeat=`` override applies to every solver)."""
 
     def __post_init__(self) -> None:
         if self.num_sims is not None and self.num_sims < 1:

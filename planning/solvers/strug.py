@@ -117,7 +117,7 @@ class STRUG:
         t2 = time.perf_counter()
         if self.node_tru:
             bonus = NodeTRUBonus(
-                self.domain,
+                self.search.model,  # the domain, stepping macro actions too when they are on
                 beta=cfg.beta / min(cfg.node_plans, len(root.states)) if cfg.tru_mean_over_plans else cfg.beta,
                 observation_samples=cfg.observation_samples,
                 min_ess_fraction=cfg.min_ess_fraction,
@@ -129,7 +129,7 @@ class STRUG:
             )
         else:
             bonus = TRUBonus(
-                self.domain,
+                self.search.model,
                 beta=bonus_weight,
                 observation_samples=cfg.observation_samples,
                 min_ess_fraction=cfg.min_ess_fraction,

@@ -1,9 +1,16 @@
-"""Belief-tree nodes and action selection (all actions, action progressive widening, or HPW)."""
+"""Belief-tree nodes and action selection (all actions, action progressive widening, or HPW).
+
+With macros on (``search.repeats`` longer than (1,)), every new action of a controller with continuous
+parameters also draws a repeat count k (``planning.solvers.macro``), widened as they are; with
+``search.repeat_all`` a controller with none gains children too (its first child is always k = 1).
+"""
 from __future__ import annotations
 
 import bisect
 import math
 from typing import Any
+
+from planning.solvers.macro import Macro
 
 
 class BeliefNode:
@@ -23,10 +30,13 @@ class BeliefNode:
 class ActionNode:
     """A history-action pair ha: Q estimate, visit count and observation children."""
 
-    __slots__ = ("action", "n", "q", "obs_children", "obs_list", "prefix_stats", "bonus", "m_total")
+    __slots__ = ("action", "n", "q", "obs_children", "obs_list", "prefix_stats", "bonus", "m_total", "repeat",
+                 "bonus_next")
 
     def __init__(self, action: tuple, prefix_stats: list | None = None) -> None:
         self.action = action
+        self.repeat = action.repeat if type(action) is Macro else 1  # model steps this action spans
+        self.bonus_next = 0  # bonus_refresh: the visit count at which ``bonus`` is next re-estimated
         self.n = 0
         self.q = 0.0
         self.obs_children: dict = {}
@@ -96,16 +106,34 @@ def _ucb_pick(children, parent_n: int, c: float, q_of, n_of):
     return best
 
 
-def select_action(search, node: BeliefNode, rng) -> ActionNode:
-    """Choose an action child of ``node`` by the search's strategy, creating children as widening allows."""
+def with_repeat(action: tuple, repeats: tuple[int, ...], steps_left: int, rng, first: bool) -> tuple:
+    """``action`` with a repeat count drawn uniformly from ``repeats`` (k = 1 for a node's ``first`` child of
+    its kind), capped at the ``steps_left`` below this node; k = 1 gives the plain action."""
+    if first or len(repeats) == 1:
+        return action
+    k = min(repeats[int(rng.random() * len(repeats))], steps_left)
+    return Macro(action, k) if k > 1 else action
+
+
+def select_action(search, node: BeliefNode, rng, steps_left: int = 1 << 30) -> ActionNode:
+    """Choose an action child of ``node`` by the search's strategy, creating children as widening allows.
+
+    ``steps_left``: model steps the simulation may still take below ``node`` (caps a macro's repeat count).
+    """
     cfg = search.config
+    repeats = search.repeats
     if cfg.hpw:
-        return _select_hpw(search, node, rng)
+        return _select_hpw(search, node, rng, steps_left)
     if not search.action_widening:
         if not node.actions:
             node.actions = [ActionNode(a) for a in search.all_actions]
+            if len(repeats) > 1 and search.repeat_all:  # finite schema: every (action, k), k capped
+                pairs = {Macro(a, min(k, steps_left)) for a in search.all_actions for k in repeats[1:]}
+                node.actions += [ActionNode(m) for m in sorted(pairs, key=repr) if m.repeat > 1]
     elif len(node.actions) <= cfg.k_action * node.n ** cfg.alpha_action:
         action = search.schema.sample(rng)
+        if search.repeat_all or len(action) > len(search.schema.discrete):  # parameterized, or every action
+            action = with_repeat(action, repeats, steps_left, rng, not node.actions)
         if action not in node.action_index:
             node.action_index[action] = child = ActionNode(action)
             node.actions.append(child)
@@ -126,7 +154,7 @@ def _ucb_action(children: list[ActionNode], parent_n: int, c: float) -> ActionNo
     return best
 
 
-def _select_hpw(search, node: BeliefNode, rng) -> ActionNode:
+def _select_hpw(search, node: BeliefNode, rng, steps_left: int) -> ActionNode:
     """Algorithm 3: each discrete choice by UCB over partial prefixes, then widened continuous parameters."""
     schema, cfg = search.schema, search.config
     if node.hpw is None:
@@ -145,12 +173,18 @@ def _select_hpw(search, node: BeliefNode, rng) -> ActionNode:
         parent_n = table[prefix][0]
     key = ("continuous", prefix)
     children = table.setdefault(key, [])
-    has_params = bool(schema.params(prefix))
-    if not children or (has_params and len(children) <= cfg.k_action * parent_n ** cfg.alpha_action):
+    params = bool(schema.params(prefix))
+    repeats = params or search.repeat_all  # k rides along with continuous parameters (or on every action)
+    widens = params or (repeats and len(search.repeats) > 1)  # the repeat count is one more parameter
+    if not children or (widens and len(children) <= cfg.k_action * parent_n ** cfg.alpha_action):
         action = prefix + schema.sample_continuous(prefix, rng)
-        child = ActionNode(action, prefix_stats=cells)
-        children.append(child)
-        node.actions.append(child)
+        if repeats:
+            action = with_repeat(action, search.repeats, steps_left, rng, not children)
+        if params or action not in node.action_index:  # a parameterless (prefix, k) is kept once
+            child = ActionNode(action, prefix_stats=cells)
+            node.action_index[action] = child
+            children.append(child)
+            node.actions.append(child)
     return _ucb_action(children, parent_n, search.c)
 
 
@@ -166,6 +200,14 @@ def most_visited(root: BeliefNode, num_choices: int) -> ActionNode:
         if children:
             return max(children, key=key)
     return max((a for a in root.actions if a.n > 0), key=key)
+
+
+def lower_confidence_best(node: BeliefNode, c: float) -> ActionNode:
+    """The child of ``node`` with the highest q - c sqrt(log N / n) (ties by visits): the mirror of the UCB
+    that chose them, so a child tried once or twice must beat well-tried siblings by its whole
+    exploration margin before it is committed to."""
+    log_n = math.log(node.n) if node.n > 1 else 0.0
+    return max((a for a in node.actions if a.n > 0), key=lambda a: (a.q - c * math.sqrt(log_n / a.n), a.n))
 
 
 def tree_stats(root: BeliefNode) -> dict[str, Any]:

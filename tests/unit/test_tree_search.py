@@ -14,6 +14,7 @@ from planning.domains.tiger import LEFT, RIGHT
 from planning.solvers.pomcpow import POMCPOW, POMCPOWConfig
 from planning.solvers.registry import make_solver
 from planning.solvers.tree import ActionNode, BeliefNode
+from tests.unit.search_toys import Wages
 
 
 class TwoObservations:
@@ -132,29 +133,6 @@ def test_saturated_observation_widening_does_not_count_picks_as_generations():
         anode.n += 1
     assert [o.m for o in anode.obs_list] == [1, 1] and anode.m_total == 2
     assert sum(len(o.states) for o in anode.obs_list) == 52  # the particles were still appended
-
-
-class Wages:
-    """Reward 1 for every step worked, for ever, undiscounted: a value counts the steps a search looked ahead."""
-
-    info = DomainInfo("wages", 1.0, 3, (0.0, 1.0), True)
-    action_schema = ActionSchema((DiscreteChoice("a", ("work",)),))
-    static_latent = True
-
-    def sample_initial_state(self, rng):
-        return 0
-
-    def step(self, s, a, rng):
-        return StepResult(s, 1e-3 * rng.standard_normal(), 1.0, False)
-
-    def is_terminal(self, s):
-        return False
-
-    def obs_log_likelihood(self, obs, s, a):
-        return -0.5 * (obs / 1e-3) ** 2
-
-    def heuristic_plan(self, s, max_steps):
-        return [("work",)] * max_steps
 
 
 @pytest.mark.parametrize("solver", ["pomcp", "pomcpow"])
