@@ -47,6 +47,15 @@ def half_weights(state: dict) -> dict:
     return {k: v.half() if torch.is_tensor(v) and v.dtype == torch.float32 else v for k, v in state.items()}
 
 
+def card_metrics(metrics: dict) -> dict:
+    """What of eval_detector's ``metrics.json`` the card keeps: the scores and the real set's ids (not the
+    machine's folders of its real-size copies)."""
+    kept = {k: metrics[k] for k in ("dataset", "heldout", "heldout_splits", "real") if k in metrics}
+    if "real_set" in metrics:
+        kept["real_set"] = {k: v for k, v in metrics["real_set"].items() if k != "folders"}
+    return kept
+
+
 def sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
@@ -76,8 +85,7 @@ def run(cfg) -> dict:
     card = {"file": out.name, "sha256": sha256(out), "bytes": out.stat().st_size, "source": str(source),
             "step": ckpt["step"], "datasets": ckpt.get("datasets"), "model_config": ckpt["model_config"],
             "dtype": str(torch.float16), "command": "python -m pipeline.export_detector " + " ".join(sys.argv[1:]),
-            "metrics": None if metrics is None else {k: metrics[k] for k in ("dataset", "heldout", "heldout_splits",
-                                                                            "real", "real_set") if k in metrics}}
+            "metrics": None if metrics is None else card_metrics(metrics)}
     write_json_atomic(out.with_suffix(".json"), card, indent=1)
     print(f"wrote {out} ({card['bytes'] / 1e6:.1f} MB) and {out.with_suffix('.json')}")
     return card

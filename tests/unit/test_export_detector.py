@@ -42,7 +42,8 @@ def test_export_is_half_precision_weights_that_load_as_the_same_detector(trained
 
     monkeypatch.setattr(sys, "argv", ["export", f"checkpoint={trained}"])
     metrics = tmp_path / "metrics.json"
-    metrics.write_text(json.dumps({"checkpoint": str(trained), "heldout": {"PDet": 0.5}, "dataset": "d"}))
+    metrics.write_text(json.dumps({"checkpoint": str(trained), "heldout": {"PDet": 0.5}, "dataset": "d",
+                                   "real_set": {"object": "real_val", "ids": ["1"], "folders": ["/machine/1-abc"]}}))
     out = tmp_path / "ship" / "detector.pt"
     card = export(trained.parent.parent, out, metrics)  # a run folder: its latest step
     saved = torch.load(out, weights_only=True)
@@ -52,6 +53,7 @@ def test_export_is_half_precision_weights_that_load_as_the_same_detector(trained
     assert out.stat().st_size < 0.55 * trained.stat().st_size  # half the weight bytes (and no optimizer state)
     written = json.loads(out.with_suffix(".json").read_text())
     assert written == card and card["metrics"]["heldout"] == {"PDet": 0.5} and card["step"] == 7
+    assert card["metrics"]["real_set"] == {"object": "real_val", "ids": ["1"]}  # not this machine's folders
     assert card["command"] == f"python -m pipeline.export_detector checkpoint={trained}" and len(card["sha256"]) == 64
     original, shipped = load_detector(trained), load_detector(out)
     for k, v in original.state_dict().items():
