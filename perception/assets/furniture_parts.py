@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from perception.assets.generator import CLEARANCE, GAP, HINGE_AXES, _handle_mesh
+from perception.assets.generator import CLEARANCE, GAP, HINGE_AXES, carcass_parts, drawer_box, handle_mesh, hinge_origin
 from perception.assets.handles import SHAPES, handle_pieces
 from perception.assets.layout import CabinetLayout, Compartment
 from perception.assets.obj_writer import TriMesh
@@ -96,21 +96,7 @@ def _base_and_top(lay: CabinetLayout) -> list[tuple[str, TriMesh, str]]:
 
 def body_parts(lay: CabinetLayout) -> list[tuple[str, TriMesh, str]]:
     """(name, mesh, colour key) of every part of the fixed body link."""
-    w, h, d, t = lay.width / 2, lay.height / 2, lay.depth / 2, lay.wall
-    parts = [
-        ("vertical_side_panel", box((-w, -h, -d), (-w + t, h, d))),
-        ("vertical_side_panel", box((w - t, -h, -d), (w, h, d))),
-        ("bottom_panel", box((-w + t, -h, -d), (w - t, -h + t, d))),
-        ("top_panel", box((-w + t, h - t, -d), (w - t, h, d))),
-        ("back_panel", box((-w + t, -h + t, -d), (w - t, h - t, -d + t))),
-    ]
-    ys = lay.row_edges
-    for r in range(len(ys) // 2 - 1):
-        parts.append(("shelf", box((-w + t, ys[2 * r + 1], -d + t), (w - t, ys[2 * r + 2], d))))
-    for r, xs in enumerate(lay.style.row_col_edges):
-        for c in range(len(xs) // 2 - 1):
-            parts.append(("vertical_divider_panel", box((xs[2 * c + 1], ys[2 * r], -d + t), (xs[2 * c + 2], ys[2 * r + 1], d))))
-    out = [(name, mesh, "body") for name, mesh in parts]
+    out = [(name, mesh, "body") for name, mesh in carcass_parts(lay, lay.style.row_col_edges)]
     if lay.style.frame_width > 0.0:
         out += _frame(lay)
     return out + _base_and_top(lay)
@@ -132,24 +118,15 @@ def moving_parts(lay: CabinetLayout, comp: Compartment, index: int) -> tuple[lis
         parts.append(("panel", box((fx0 + p, fy0 + p, zf), (fx1 - p, fy1 - p, zf + PANEL_THICKNESS)), "panel"))
         face = zf + PANEL_THICKNESS
     if comp.kind == "drawer":
-        bt, c = min(t, 0.012), CLEARANCE + s.frame_width
-        zb = -d + t + CLEARANCE
-        top = y0 + c + 0.75 * (y1 - y0 - 2 * c)
-        parts += [
-            ("drawer_side", box((x0 + c, y0 + c, zb), (x0 + c + bt, top, zb_front)), "front"),
-            ("drawer_side", box((x1 - c - bt, y0 + c, zb), (x1 - c, top, zb_front)), "front"),
-            ("drawer_bottom", box((x0 + c + bt, y0 + c, zb), (x1 - c - bt, y0 + c + bt, zb_front)), "front"),
-            ("drawer_back", box((x0 + c + bt, y0 + c + bt, zb), (x1 - c - bt, top, zb + bt)), "front"),
-        ]
+        parts += drawer_box(x0, x1, y0, y1, CLEARANCE + s.frame_width, min(t, 0.012), -d + t + CLEARANCE, zb_front)
         origin, axis = np.array([(x0 + x1) / 2, (y0 + y1) / 2, zf]), (0, 0, 1)
     else:
-        origin = np.array({"left": (fx0, (fy0 + fy1) / 2, zf), "right": (fx1, (fy0 + fy1) / 2, zf),
-                           "top": ((fx0 + fx1) / 2, fy1, zf), "bottom": ((fx0 + fx1) / 2, fy0, zf)}[comp.hinge])
+        origin = hinge_origin(front, comp.hinge, zf)
         axis = HINGE_AXES[comp.hinge]
     if comp.handle in SHAPES:
         parts += [("handle", mesh, "handle") for mesh in handle_pieces(comp, s.fronts[index], front, face)]
     else:
-        handle = _handle_mesh(comp, front, face)
+        handle = handle_mesh(comp, front, face)
         if handle is not None:
             parts.append(("handle", handle, "handle"))
     return parts, origin, axis

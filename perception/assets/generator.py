@@ -28,14 +28,13 @@ CLEARANCE = 0.005  # between a drawer box and its compartment, metres
 HINGE_AXES = {"left": (0, -1, 0), "right": (0, 1, 0), "top": (-1, 0, 0), "bottom": (1, 0, 0)}
 
 
-_box, _arrays = box, arrays
 
 
 def _cylinder(radius: float, p0: np.ndarray, p1: np.ndarray) -> trimesh.Trimesh:
     return cylinder(radius, p0, p1)
 
 
-def _handle_mesh(comp: Compartment, front: tuple[float, float, float, float], z: float) -> TriMesh | None:
+def handle_mesh(comp: Compartment, front: tuple[float, float, float, float], z: float) -> TriMesh | None:
     """Handle on a front ``(x0, x1, y0, y1)`` whose outer face is at ``z``; None for ``none``."""
     x0, x1, y0, y1 = front
     fw, fh = x1 - x0, y1 - y0
@@ -50,15 +49,15 @@ def _handle_mesh(comp: Compartment, front: tuple[float, float, float, float], z:
         out = np.array([0.0, 0.0, 0.035])
         parts = [_cylinder(0.006, c - along + out, c + along + out)]
         parts += [_cylinder(0.005, c + s * 0.8 * along, c + s * 0.8 * along + out) for s in (-1, 1)]
-        return _arrays(trimesh.util.concatenate(parts))
+        return arrays(trimesh.util.concatenate(parts))
     if comp.handle == "knob":
         knob = trimesh.creation.icosphere(subdivisions=2, radius=0.015)
         knob.apply_translation(c + [0, 0, 0.03])
-        return _arrays(trimesh.util.concatenate([knob, _cylinder(0.006, c, c + [0, 0, 0.03])]))
+        return arrays(trimesh.util.concatenate([knob, _cylinder(0.006, c, c + [0, 0, 0.03])]))
     if comp.handle == "recessed":
         # A dark pull slot; carved recesses would need non-convex parts, so it stands 2 mm proud instead.
         ext = along * 0.8 + np.array([0.012, 0.0, 0.0] if vertical else [0.0, 0.012, 0.0])
-        return _box(c - ext, c + ext + [0, 0, 0.002])
+        return box(c - ext, c + ext + [0, 0, 0.002])
     return None
 
 
@@ -89,22 +88,49 @@ class _FolderWriter:
         return f"textured_objs/{name}.obj", part_id
 
 
-def _body_parts(lay: CabinetLayout) -> list[tuple[str, TriMesh]]:
+def carcass_parts(lay: CabinetLayout, row_col_edges) -> list[tuple[str, TriMesh]]:
+    """The fixed body's panels: sides, bottom, top, back, a shelf between rows, and per row the dividers
+    between the column edges ``row_col_edges[r]`` (x0, x1, x0', x1', ...; metres, object frame)."""
     w, h, d, t = lay.width / 2, lay.height / 2, lay.depth / 2, lay.wall
     parts = [
-        ("vertical_side_panel", _box((-w, -h, -d), (-w + t, h, d))),
-        ("vertical_side_panel", _box((w - t, -h, -d), (w, h, d))),
-        ("bottom_panel", _box((-w + t, -h, -d), (w - t, -h + t, d))),
-        ("top_panel", _box((-w + t, h - t, -d), (w - t, h, d))),
-        ("back_panel", _box((-w + t, -h + t, -d), (w - t, h - t, -d + t))),
+        ("vertical_side_panel", box((-w, -h, -d), (-w + t, h, d))),
+        ("vertical_side_panel", box((w - t, -h, -d), (w, h, d))),
+        ("bottom_panel", box((-w + t, -h, -d), (w - t, -h + t, d))),
+        ("top_panel", box((-w + t, h - t, -d), (w - t, h, d))),
+        ("back_panel", box((-w + t, -h + t, -d), (w - t, h - t, -d + t))),
     ]
-    ys, xs = lay.row_edges, lay.col_edges
+    ys = lay.row_edges
     for r in range(len(ys) // 2 - 1):
-        parts.append(("shelf", _box((-w + t, ys[2 * r + 1], -d + t), (w - t, ys[2 * r + 2], d))))
-    for r in range(len(ys) // 2):
+        parts.append(("shelf", box((-w + t, ys[2 * r + 1], -d + t), (w - t, ys[2 * r + 2], d))))
+    for r, xs in enumerate(row_col_edges):
         for c in range(len(xs) // 2 - 1):
-            parts.append(("vertical_divider_panel", _box((xs[2 * c + 1], ys[2 * r], -d + t), (xs[2 * c + 2], ys[2 * r + 1], d))))
+            parts.append(("vertical_divider_panel", box((xs[2 * c + 1], ys[2 * r], -d + t), (xs[2 * c + 2], ys[2 * r + 1], d))))
     return parts
+
+
+def _body_parts(lay: CabinetLayout) -> list[tuple[str, TriMesh]]:
+    """A plain cabinet's body: the carcass with the same column edges in every row."""
+    return carcass_parts(lay, [lay.col_edges] * (len(lay.row_edges) // 2))
+
+
+def drawer_box(x0: float, x1: float, y0: float, y1: float, c: float, bt: float, zb: float,
+               z_front: float) -> list[tuple[str, TriMesh, str]]:
+    """A drawer's sides, bottom and back inside the opening ``(x0, x1, y0, y1)`` with clearance ``c``, boards
+    ``bt`` thick, from depth ``zb`` to the front's back ``z_front`` (metres); its sides reach 3/4 up."""
+    top = y0 + c + 0.75 * (y1 - y0 - 2 * c)
+    return [
+        ("drawer_side", box((x0 + c, y0 + c, zb), (x0 + c + bt, top, z_front)), "front"),
+        ("drawer_side", box((x1 - c - bt, y0 + c, zb), (x1 - c, top, z_front)), "front"),
+        ("drawer_bottom", box((x0 + c + bt, y0 + c, zb), (x1 - c - bt, y0 + c + bt, z_front)), "front"),
+        ("drawer_back", box((x0 + c + bt, y0 + c + bt, zb), (x1 - c - bt, top, zb + bt)), "front"),
+    ]
+
+
+def hinge_origin(front: tuple[float, float, float, float], hinge: str, z: float) -> np.ndarray:
+    """A point on the hinge axis of a door with front ``(x0, x1, y0, y1)`` hinged at side ``hinge``, depth ``z``."""
+    fx0, fx1, fy0, fy1 = front
+    return np.array({"left": (fx0, (fy0 + fy1) / 2, z), "right": (fx1, (fy0 + fy1) / 2, z),
+                     "top": ((fx0 + fx1) / 2, fy1, z), "bottom": ((fx0 + fx1) / 2, fy0, z)}[hinge])
 
 
 def _moving_parts(lay: CabinetLayout, comp: Compartment) -> tuple[list[tuple[str, TriMesh, str]], np.ndarray, tuple]:
@@ -112,27 +138,17 @@ def _moving_parts(lay: CabinetLayout, comp: Compartment) -> tuple[list[tuple[str
     x0, x1, y0, y1 = comp.box
     d, t = lay.depth / 2, lay.wall
     front = (x0 + GAP, x1 - GAP, y0 + GAP, y1 - GAP)
-    slab = _box((front[0], front[2], d - t), (front[1], front[3], d))
+    slab = box((front[0], front[2], d - t), (front[1], front[3], d))
     parts: list[tuple[str, TriMesh, str]] = []
     if comp.kind == "drawer":
         parts.append(("drawer_front", slab, "front"))
-        bt, c = min(t, 0.012), CLEARANCE
-        zb, zf = -d + t + c, d - t
-        top = y0 + c + 0.75 * (y1 - y0 - 2 * c)
-        parts += [
-            ("drawer_side", _box((x0 + c, y0 + c, zb), (x0 + c + bt, top, zf)), "front"),
-            ("drawer_side", _box((x1 - c - bt, y0 + c, zb), (x1 - c, top, zf)), "front"),
-            ("drawer_bottom", _box((x0 + c + bt, y0 + c, zb), (x1 - c - bt, y0 + c + bt, zf)), "front"),
-            ("drawer_back", _box((x0 + c + bt, y0 + c + bt, zb), (x1 - c - bt, top, zb + bt)), "front"),
-        ]
+        parts += drawer_box(x0, x1, y0, y1, CLEARANCE, min(t, 0.012), -d + t + CLEARANCE, d - t)
         origin, axis = np.array([(x0 + x1) / 2, (y0 + y1) / 2, d]), (0, 0, 1)
     else:
         parts.append(("cabinet_door_surface", slab, "front"))
-        fx0, fx1, fy0, fy1 = front
-        origin = np.array({"left": (fx0, (fy0 + fy1) / 2, d), "right": (fx1, (fy0 + fy1) / 2, d),
-                           "top": ((fx0 + fx1) / 2, fy1, d), "bottom": ((fx0 + fx1) / 2, fy0, d)}[comp.hinge])
+        origin = hinge_origin(front, comp.hinge, d)
         axis = HINGE_AXES[comp.hinge]
-    handle = _handle_mesh(comp, front, d)
+    handle = handle_mesh(comp, front, d)
     if handle is not None:
         parts.append(("handle", handle, "handle"))
     return parts, origin, axis

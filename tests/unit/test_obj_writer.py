@@ -11,6 +11,7 @@ import trimesh
 from trimesh.visual.material import SimpleMaterial
 
 from perception.assets import generator as gen
+from perception.assets import primitives
 from perception.assets.layout import GeneratorConfig, sample_layout
 from perception.assets.obj_writer import TriMesh, mtl_bytes, obj_text
 
@@ -82,7 +83,7 @@ def test_box_arrays_match_trimesh_box():
     lo, hi = (-0.31, -0.2, 0.14), (0.02, 0.25, 0.1541)
     ref = trimesh.creation.box(extents=np.subtract(hi, lo),
                                transform=trimesh.transformations.translation_matrix(np.add(lo, hi) / 2))
-    box = gen._box(lo, hi)
+    box = primitives.box(lo, hi)
     assert np.array_equal(box.vertices, ref.vertices) and np.array_equal(box.faces, ref.faces)
     assert np.array_equal(box.face_normals, ref.face_normals)
 
