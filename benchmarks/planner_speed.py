@@ -1,15 +1,16 @@
 """Planner speed: simulations per second and mean discounted return, against outside references.
 
-    python benchmarks/planner_speed.py                 # 100 tiger + 100 lightdark1d episodes (~1 min)
+    python benchmarks/planner_speed.py                 # 100 tiger + 100 lightdark1d episodes (~2-3 min)
     python benchmarks/planner_speed.py --quick         # 20 + 10 episodes, a smoke check
-    python benchmarks/planner_speed.py --setup         # only create benchmarks/.venv-pomdp_py
+    python benchmarks/planner_speed.py --setup         # only create benchmarks/.venv-pomdp_py and .venv-pomdpplanners
 
 Prints ONE JSON line with
 (a) our POMCP on the terminating Tiger (1000 simulations a step, episodes run by ``run_episode`` with the
     evaluate stage's seeding) next to pomdp_py's POMCP on the same Tiger, run in the same invocation as a
     subprocess in its own venv (``benchmarks/pomdp_py_tiger.py``); ``ratio`` = ours / pomdp_py sims/s;
-(b) our POMCPOW on LightDark1D at 1000 simulations a step, next to the quoted (not re-run) numbers of
-    the ``pomdpplanners`` 0.6.0 package.
+(b) our POMCPOW on LightDark1D at 1000 simulations a step next to pomdpplanners 0.6.0's POMCPOW on the
+    same LightDark1D with matched hyperparameters and its observation-weighting bug fixed, run in the same
+    invocation in its own venv (``benchmarks/pomdpplanners_lightdark1d.py``); ``ratio`` = ours / theirs.
 sims/s = total simulations / total seconds inside ``plan()``; mean +- standard error over episodes.
 """
 from __future__ import annotations
@@ -38,23 +39,32 @@ ROOT = Path(__file__).resolve().parents[1]
 POMDP_PY_VENV = ROOT / "benchmarks" / ".venv-pomdp_py"
 POMDP_PY_SCRIPT = ROOT / "benchmarks" / "pomdp_py_tiger.py"
 POMDP_PY_VERSION = "1.3.5.1"
+POMDPPLANNERS_VENV = ROOT / "benchmarks" / ".venv-pomdpplanners"
+POMDPPLANNERS_SCRIPT = ROOT / "benchmarks" / "pomdpplanners_lightdark1d.py"
+POMDPPLANNERS_VERSION = "0.6.0"
 
-# Quoted, not measured here: earlier runs on this machine / of the pomdpplanners package.
+# Quoted, not measured here: an earlier run on this machine.
 REFERENCES = {
     "pomdp_py_tiger_earlier_run": {
         "source": "pomdp_py 1.3.5.1 POMCP, terminating tiger, 1000 sims/step, earlier run on this machine",
         "sims_per_second": 88_000, "mean": 5.46, "stderr": 0.70,
     },
-    "pomdpplanners_lightdark1d": {
-        "source": "pomdpplanners 0.6.0 POMCPOW on LightDark1D, 1000 sims/step (mean after fixing its weighting bug)",
-        "sims_per_second_range": [37_000, 44_000], "mean": 2.66, "stderr": 0.37,
-    },
 }
-TARGETS = {"tiger_ratio_min": 2.0, "lightdark1d_sims_per_second_min": 80_000, "lightdark1d_mean_min": 2.66}
+TARGETS = {"tiger_ratio_min": 2.0, "lightdark1d_ratio_min": 2.0, "lightdark1d_mean_min": 2.72}
 
 
 def pomdp_py_python() -> Path:
     return POMDP_PY_VENV / "bin" / "python"
+
+
+def pomdpplanners_python() -> Path:
+    return POMDPPLANNERS_VENV / "bin" / "python"
+
+
+def _make_venv(venv: Path) -> None:
+    base = f"python{sys.version_info.major}.{sys.version_info.minor}"
+    interpreter = base if _which(base) else sys.executable
+    subprocess.run([interpreter, "-m", "venv", str(venv)], check=True)
 
 
 def setup_pomdp_py_venv(quiet: bool = True) -> Path:
@@ -66,14 +76,31 @@ def setup_pomdp_py_venv(quiet: bool = True) -> Path:
     check = [str(python), "-c", "import pomdp_py"]
     if python.exists() and subprocess.run(check, capture_output=True).returncode == 0:
         return python
-    base = f"python{sys.version_info.major}.{sys.version_info.minor}"
-    interpreter = base if _which(base) else sys.executable
-    subprocess.run([interpreter, "-m", "venv", str(POMDP_PY_VENV)], check=True)
+    _make_venv(POMDP_PY_VENV)
     pip = [str(python), "-m", "pip", "install", *(["-q"] if quiet else [])]
     out = subprocess.DEVNULL if quiet else None
     if subprocess.run([*pip, f"pomdp-py=={POMDP_PY_VERSION}"], stdout=out).returncode != 0:
         print(f"pomdp-py=={POMDP_PY_VERSION} not installable; trying the newest pomdp-py", file=sys.stderr)
         subprocess.run([*pip, "pomdp-py"], stdout=out, check=True)
+    subprocess.run(check, check=True)
+    return python
+
+
+def setup_pomdpplanners_venv(quiet: bool = True) -> Path:
+    """Create ``benchmarks/.venv-pomdpplanners`` with pomdpplanners 0.6.0 (pinned: the weighting fix in
+    pomdpplanners_lightdark1d.py patches that version's code) if it is missing. Returns its python.
+
+    A separate venv so pomdpplanners never becomes a dependency of the project (the install builds its
+    C++ extension and pulls ray, mlflow, ...: several minutes the first time).
+    """
+    python = pomdpplanners_python()
+    check = [str(python), "-c", "import POMDPPlanners.planners.mcts_planners.pomcpow"]
+    if python.exists() and subprocess.run(check, capture_output=True).returncode == 0:
+        return python
+    _make_venv(POMDPPLANNERS_VENV)
+    pip = [str(python), "-m", "pip", "install", *(["-q"] if quiet else [])]
+    subprocess.run([*pip, f"pomdpplanners=={POMDPPLANNERS_VERSION}"],
+                   stdout=subprocess.DEVNULL if quiet else None, check=True)
     subprocess.run(check, check=True)
     return python
 
@@ -135,13 +162,48 @@ def run_pomdp_py(episodes: int, num_sims: int, ucb_c: float, max_depth: int, n_p
         return {"error": f"could not set up {POMDP_PY_VENV}: {err}"}
     cmd = [str(python), str(POMDP_PY_SCRIPT), "--episodes", str(episodes), "--num-sims", str(num_sims),
            "--ucb-c", str(ucb_c), "--max-depth", str(max_depth), "--particles", str(n_particles), "--seed", str(seed)]
+    return run_json_subprocess(cmd)
+
+
+def run_json_subprocess(cmd: list[str]) -> dict:
+    """Run a peer's benchmark script; its last stdout line as JSON plus ``wall_seconds``, or an ``error``."""
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True)
     if proc.returncode != 0:
-        return {"error": f"pomdp_py_tiger.py exited {proc.returncode}: {proc.stderr.strip()[-2000:]}"}
+        return {"error": f"{Path(cmd[1]).name} exited {proc.returncode}: {proc.stderr.strip()[-2000:]}"}
     result = json.loads(proc.stdout.strip().splitlines()[-1])
     result["wall_seconds"] = time.perf_counter() - t0
     return result
+
+
+def run_pomdpplanners(episodes: int, num_sims: int, n_particles: int, seed: int, unfixed: bool = False) -> dict:
+    """pomdpplanners' POMCPOW on LightDark1D (``LIGHTDARK_POMCPOW``'s c, k_obs, alpha_obs, depth 50), in its own
+    venv; its JSON line, or an ``error``. ``unfixed``: its observation weighting as shipped."""
+    try:
+        python = setup_pomdpplanners_venv()
+    except (subprocess.CalledProcessError, OSError) as err:
+        return {"error": f"could not set up {POMDPPLANNERS_VENV}: {err}"}
+    p = LIGHTDARK_POMCPOW
+    cmd = [str(python), str(POMDPPLANNERS_SCRIPT), "--episodes", str(episodes), "--num-sims", str(num_sims),
+           "--ucb-c", str(p["ucb_c"]), "--k-obs", str(p["k_obs"]), "--alpha-obs", str(p["alpha_obs"]),
+           "--max-depth", "50", "--particles", str(n_particles), "--seed", str(seed), "--rollout", p["rollout"],
+           *(["--unfixed"] if unfixed else [])]
+    return run_json_subprocess(cmd)
+
+
+def lightdark_section(ours: dict, theirs: dict, theirs_unfixed: dict | None = None) -> dict:
+    """The JSON's lightdark1d part: both planners measured in this run, ``ratio`` = ours / theirs sims/s."""
+    rate = theirs.get("sims_per_second")
+    section = {
+        "ours_pomcpow": ours,
+        "pomdpplanners_pomcpow": theirs,
+        "ratio": ours["sims_per_second"] / rate if rate else None,
+        "means": {"ours": [ours["mean"], ours["stderr"]],
+                  "pomdpplanners": [theirs["mean"], theirs["stderr"]] if "mean" in theirs else None},
+    }
+    if theirs_unfixed is not None:
+        section["pomdpplanners_pomcpow_unfixed"] = theirs_unfixed
+    return section
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -153,10 +215,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--quick", action="store_true", help="few episodes: a smoke check, not a measurement")
     parser.add_argument("--skip-pomdp-py", action="store_true")
-    parser.add_argument("--setup", action="store_true", help="only create the pomdp_py venv, then exit")
+    parser.add_argument("--skip-pomdpplanners", action="store_true")
+    parser.add_argument("--unfixed-too", action="store_true",
+                        help="also run pomdpplanners with its observation weighting as shipped (the bug)")
+    parser.add_argument("--setup", action="store_true", help="only create the two reference venvs, then exit")
     args = parser.parse_args(argv)
     if args.setup:
         print(setup_pomdp_py_venv(quiet=False))
+        print(setup_pomdpplanners_venv(quiet=False))
         return
     tiger_episodes = args.episodes or (20 if args.quick else 100)
     ld_episodes = args.lightdark_episodes or (10 if args.quick else 100)
@@ -168,9 +234,13 @@ def main(argv: list[str] | None = None) -> None:
                            args.particles, args.seed))
     ours_ld = run_ours("lightdark1d", "pomcpow", ld_episodes, args.num_sims, args.particles, args.seed,
                        **LIGHTDARK_POMCPOW)
+    skip = {"skipped": True}
+    theirs_ld = skip if args.skip_pomdpplanners else run_pomdpplanners(
+        ld_episodes, args.num_sims, args.particles, args.seed)
+    theirs_ld_unfixed = None if args.skip_pomdpplanners or not args.unfixed_too else run_pomdpplanners(
+        ld_episodes, args.num_sims, args.particles, args.seed, unfixed=True)
 
     ratio = ours_tiger["sims_per_second"] / theirs["sims_per_second"] if theirs.get("sims_per_second") else None
-    ld_ref_hi = REFERENCES["pomdpplanners_lightdark1d"]["sims_per_second_range"][1]
     print(json.dumps({
         "benchmark": "planner_speed",
         "quick": args.quick,
@@ -185,10 +255,7 @@ def main(argv: list[str] | None = None) -> None:
             "ratio_vs_earlier_pomdp_py_reference": ours_tiger["sims_per_second"]
             / REFERENCES["pomdp_py_tiger_earlier_run"]["sims_per_second"],
         },
-        "lightdark1d": {
-            "ours_pomcpow": ours_ld,
-            "ratio_vs_pomdpplanners_best_reference": ours_ld["sims_per_second"] / ld_ref_hi,
-        },
+        "lightdark1d": lightdark_section(ours_ld, theirs_ld, theirs_ld_unfixed),
         "references": REFERENCES,
         "targets": TARGETS,
     }))

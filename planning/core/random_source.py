@@ -8,6 +8,8 @@ Generator API the domains and solvers use.
 """
 from __future__ import annotations
 
+import bisect
+import itertools
 import math
 
 import numpy as np
@@ -15,42 +17,37 @@ import numpy as np
 _BLOCK = 8192
 
 
-class FastRandom:
-    """Buffered draws from an explicit ``numpy.random.Generator``."""
+def _block(draw) -> list[float]:
+    return draw(_BLOCK).tolist()
 
-    __slots__ = ("generator", "_u", "_ui", "_n", "_ni")
+
+def _stream(draw):
+    """The floats of ``draw(_BLOCK)`` blocks one at a time, each block drawn only when the previous one is
+    used up (an iterator in C: taking one float is a ``__next__`` call, no Python frame)."""
+    return itertools.chain.from_iterable(map(_block, itertools.repeat(draw)))
+
+
+class FastRandom:
+    """Buffered draws from an explicit ``numpy.random.Generator``.
+
+    ``random()``: one uniform float in [0, 1); ``standard_normal()``: one standard normal float. Both are
+    the ``__next__`` of a block stream (``_stream``), set per instance.
+    """
+
+    __slots__ = ("generator", "random", "standard_normal", "_normals")
 
     def __init__(self, generator: np.random.Generator) -> None:
         if not isinstance(generator, np.random.Generator):
             raise TypeError(f"FastRandom needs a numpy.random.Generator, got {type(generator).__name__}")
         self.generator = generator
-        self._u: list[float] = []
-        self._ui = 0
-        self._n: list[float] = []
-        self._ni = 0
+        self.random = _stream(generator.random).__next__
+        self._normals = _stream(generator.standard_normal)
+        self.standard_normal = self._normals.__next__
 
     @classmethod
     def wrap(cls, rng: "np.random.Generator | FastRandom") -> "FastRandom":
         """``rng`` itself if already buffered, else a buffered view of it."""
         return rng if isinstance(rng, FastRandom) else cls(rng)
-
-    def random(self) -> float:
-        """One uniform float in [0, 1)."""
-        i = self._ui
-        if i >= len(self._u):
-            self._u = self.generator.random(_BLOCK).tolist()
-            i = 0
-        self._ui = i + 1
-        return self._u[i]
-
-    def standard_normal(self) -> float:
-        """One standard normal float."""
-        i = self._ni
-        if i >= len(self._n):
-            self._n = self.generator.standard_normal(_BLOCK).tolist()
-            i = 0
-        self._ni = i + 1
-        return self._n[i]
 
     def normal(self, loc: float = 0.0, scale: float = 1.0) -> float:
         """One normal float with mean ``loc`` and standard deviation ``scale``."""
@@ -61,16 +58,14 @@ class FastRandom:
         return min(int(self.random() * high), high - 1)
 
     def choice_index(self, cumulative: list[float]) -> int:
-        """An index drawn with probabilities given by an increasing cumulative list ending at the total."""
-        x = self.random() * cumulative[-1]
-        lo, hi = 0, len(cumulative) - 1
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if cumulative[mid] > x:
-                hi = mid
-            else:
-                lo = mid + 1
-        return lo
+        """An index drawn with probabilities given by an increasing cumulative list ending at the total:
+        the first i with cumulative[i] > u * total (the last index if none)."""
+        return min(bisect.bisect_right(cumulative, self.random() * cumulative[-1]), len(cumulative) - 1)
+
+    def skip_normals(self, k: int) -> None:
+        """Advance the normal stream by ``k`` draws, exactly as ``k`` calls of ``standard_normal`` would."""
+        if k > 0:
+            next(itertools.islice(self._normals, k, k), None)
 
     def exponential(self) -> float:
         """One standard exponential float."""

@@ -18,6 +18,7 @@ from __future__ import annotations
 import math
 
 from planning.core.pomdp import DomainInfo, StepResult, validate_horizon
+from planning.core.random_source import FastRandom
 from planning.core.spaces import Action, ActionSchema, DiscreteChoice
 
 LightDark1DState = tuple  # (y: float, done: bool)
@@ -126,3 +127,23 @@ class LightDark1D:
         if moves + 1 > max_steps:
             return [toward] * max_steps
         return [toward] * moves + [STOP]
+
+    def heuristic_return(self, state: LightDark1DState, max_steps: int, rng: FastRandom) -> float:
+        """The discounted return of ``heuristic_plan(state, max_steps)`` executed by ``step`` (what
+        ``planning.solvers.common.execute_plan`` computes), without the steps: the path is deterministic,
+        so only the reward of the final stop counts; ``rng`` skips the normals the steps' observations
+        would have drawn (one per step), leaving it where ``execute_plan`` would."""
+        y, done = state
+        if done or max_steps < 1:
+            return 0.0
+        moves = int(math.floor(abs(y) + 0.5))
+        move = -1 if y > 0 else 1
+        if moves + 1 > max_steps:  # moves only: every reward is 0
+            rng.skip_normals(max_steps)
+            return 0.0
+        gamma, discount = self.info.discount, 1.0
+        for _ in range(moves):
+            y = y + move
+            discount *= gamma
+        rng.skip_normals(moves + 1)
+        return 0.0 + discount * (CORRECT_REWARD if abs(y) < GOAL_RADIUS else INCORRECT_REWARD)

@@ -5,6 +5,7 @@ import time
 from dataclasses import dataclass
 
 from planning.core.pomdp import POMDP
+from planning.core.random_source import FastRandom
 
 
 @dataclass(frozen=True)
@@ -83,8 +84,14 @@ def heuristic_rollout(domain: POMDP, state, depth: int, rng) -> float:
     ``state`` were known), executed open loop for at most ``depth`` steps.
 
     It estimates the value of knowing the state: optimistic under uncertainty, which is what the
-    belief-dependent bonuses of STRUG and the entropy baselines correct for.
+    belief-dependent bonuses of STRUG and the entropy baselines correct for. A domain with
+    ``heuristic_return(state, depth, rng)`` (the same value, the same draws, without stepping) computes it
+    itself when ``rng`` is a ``FastRandom``.
     """
+    if type(rng) is FastRandom:
+        fast = getattr(domain, "heuristic_return", None)
+        if fast is not None:
+            return fast(state, depth, rng)
     return execute_plan(domain, domain.heuristic_plan(state, depth), state, rng)
 
 

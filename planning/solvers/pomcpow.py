@@ -10,6 +10,7 @@ simulation happened to generate.
 """
 from __future__ import annotations
 
+import bisect
 import math
 import time
 from dataclasses import dataclass
@@ -158,6 +159,9 @@ class POMCPOW:
         self.loglik = getattr(self.model, "obs_log_likelihood", None)
         if self.continuous_obs and self.loglik is None:
             raise ValueError(f"pomcpow needs obs_log_likelihood for continuous observations ({domain.info.name})")
+        # The plain search (every action tried, no macros, mean backup, no leaf beliefs) has an inlined loop.
+        self.plain = (not config.hpw and not self.action_widening and len(self.repeats) == 1
+                      and config.backup == "mean" and not self.belief_leaves)
 
     def plan(self, belief: ParticleBelief, rng) -> tuple[tuple, dict[str, Any]]:
         """Search from ``belief``; return the action with the highest value estimate and search counts."""
@@ -176,9 +180,12 @@ class POMCPOW:
             root.leaf_belief = root_leaf_belief(belief, self.config.leaf_particles, frng)
         cumulative = cumulative_weights(belief.probabilities)
         sims, deepest = 0, 0
+        simulate = self._simulate_plain if self.plain and belief_reward is None else self._simulate
+        particles, choice_index = belief.particles, frng.choice_index
         for _ in SearchBudget(self.config.num_sims, self.config.max_seconds).iterations():
-            state = belief.particles[frng.choice_index(cumulative)]
-            deepest = max(deepest, self._simulate(state, root, frng))
+            depth = simulate(particles[choice_index(cumulative)], root, frng)
+            if depth > deepest:
+                deepest = depth
             sims += 1
         if self.config.final_action == "visits":
             best = most_visited(root, len(self.schema.discrete))
@@ -229,6 +236,83 @@ class POMCPOW:
                 value = max(a.q for a in bnode.actions if a.n > 0)
             elif robust_backup:  # ... or its most visited action's
                 value = max(bnode.actions, key=_visits_then_value).q
+        return depth
+
+    def _simulate_plain(self, state, node: BeliefNode, rng: FastRandom) -> int:
+        """``_simulate`` for the plain search with no belief-dependent reward, inlined: the same draws in the
+        same order and the same arithmetic (``_transition``, ``select_action`` and the backup, one step per
+        action, bonus 0), without their calls. Returns the depth reached."""
+        gamma, c = self.domain.info.discount, self.c
+        step, loglik, continuous = self.model.step, self.loglik, self.continuous_obs
+        k_obs, alpha_obs = self.config.k_obs, self.config.alpha_obs
+        all_actions, max_depth = self.all_actions, self._depth
+        rand, log, sqrt, exp, inf = rng.random, math.log, math.sqrt, math.exp, math.inf
+        bisect_right = bisect.bisect_right
+        path: list[tuple[BeliefNode, ActionNode, float]] = []
+        depth, value = 0, 0.0
+        while depth < max_depth:
+            actions = node.actions
+            if not actions:
+                actions = node.actions = [ActionNode(a) for a in all_actions]
+            parent_n = node.n  # tree._ucb_action: an untried child first, else the highest UCB
+            log_n = log(parent_n) if parent_n > 0 else 0.0
+            anode, best = None, -inf
+            for child in actions:
+                n = child.n
+                if n == 0:
+                    anode = child
+                    break
+                score = child.q + c * sqrt(log_n / n)
+                if score > best:
+                    anode, best = child, score
+            if anode.bonus is None:
+                anode.bonus, anode.bonus_next = 0.0, 1
+            action = anode.action
+            sp, obs, reward, done = step(state, action, rng)
+            obs_list = anode.obs_list
+            if continuous and len(obs_list) > k_obs * anode.n ** alpha_obs:
+                x = rand() * anode.m_total  # ActionNode.pick_observation
+                onode = obs_list[-1]
+                for o in obs_list:
+                    x -= o.m
+                    if x < 0:
+                        onode = o
+                        break
+                weight = exp(loglik(onode.obs, sp, action))  # the node's own observation
+                new = False
+            else:
+                onode = anode.obs_children.get(obs)
+                new = onode is None
+                if new:
+                    onode = anode.add_observation(obs)
+                onode.m += 1
+                anode.m_total += 1
+                weight = exp(loglik(obs, sp, action)) if continuous else 1.0
+            states, cum_w = onode.states, onode.cum_w  # ObsNode.push
+            states.append(sp)
+            onode.rewards.append(reward)
+            onode.dones.append(done)
+            cum_w.append((cum_w[-1] if cum_w else 0.0) + weight)
+            if not new:  # ObsNode.sample_particle
+                total = cum_w[-1]
+                if total > 0.0:
+                    i = min(bisect_right(cum_w, rand() * total), len(states) - 1)
+                else:
+                    i = min(int(rand() * len(states)), len(states) - 1)
+                sp, reward, done = states[i], onode.rewards[i], onode.dones[i]
+            path.append((node, anode, reward))
+            depth += 1
+            if done:
+                break
+            if new:
+                value = self._rollout(sp, max_depth - depth, rng, onode)
+                break
+            node, state = onode, sp
+        for bnode, anode, reward in reversed(path):
+            value = reward + anode.bonus + gamma * value
+            bnode.n += 1
+            n = anode.n = anode.n + 1
+            anode.q += (value - anode.q) / n
         return depth
 
     def _estimate_bonus(self, node: BeliefNode, anode: ActionNode, rng) -> None:
