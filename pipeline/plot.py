@@ -54,6 +54,8 @@ class PlotConfig:
     """Simulations per decision, the same for every solver."""
     rollout: str = "heuristic"
     """Rollout policy for every tree solver."""
+    max_repeat: int = 8
+    """Longest repeat-k macro inside every tree solver's search, as the Table I toy experiment sets it."""
     seed: int = 0
     """Root seed; the episode is seeded as pipeline.evaluate seeds episode ``episode``."""
     episode: int = 0
@@ -73,7 +75,7 @@ def run_solver(cfg: DictConfig, experiment, name: str) -> dict[str, Any]:
     domain = experiment.domain
     belief = ParticleBelief.from_sampler(domain.sample_initial_state, experiment.updater_config.n_particles,
                                          rngs["initial_belief"])
-    overrides = {"num_sims": cfg.num_sims, "rollout": cfg.rollout}
+    overrides = {"num_sims": cfg.num_sims, "rollout": cfg.rollout, "max_repeat": cfg.max_repeat}
     result = run_episode(domain, make_solver(name, domain, **overrides), experiment.make_updater(), belief,
                          world_rng=rngs["world"], agent_rng=rngs["agent"], keep_beliefs=True)
     measure_rng = np.random.default_rng([cfg.seed, cfg.episode, 7])

@@ -108,6 +108,11 @@ class ManipulationPOMDP:
     def is_terminal(self, state) -> bool:
         return state[4]
 
+    def irreversible(self, action: Action) -> bool:
+        """Open controllers commit: a wrong hypothesis drags the base and ends the episode, and an opened
+        part stays open; pulls, Pick and Place do not."""
+        return action[0].split(":")[0] in OPENS
+
     def target_open(self, state) -> bool:
         """Whether the target compartment can take the object in ``state``."""
         if not self.task.has_target:

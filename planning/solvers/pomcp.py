@@ -95,6 +95,7 @@ class POMCP:
         self.domain = domain
         self.config = config
         self.actions = list(finite_actions(domain.action_schema, config.action_values))
+        self.primitives = tuple(self.actions)  # what a random rollout draws from (never a macro)
         self.model = macro_model(domain, config.max_repeat)
         n_choices = len(domain.action_schema.discrete)
         repeatable = [a for a in self.actions if config.repeat_actions == "all" or len(a) > n_choices]
@@ -192,7 +193,7 @@ class POMCP:
     def _rollout(self, state, depth: int, rng) -> float:
         if self.config.rollout == "heuristic":
             return heuristic_rollout(self.domain, state, depth, rng)
-        actions, n = self.actions, len(self.actions)
+        actions, n = self.primitives, len(self.primitives)
         return random_rollout(self.domain, state, depth, rng, lambda r: actions[min(int(r.random() * n), n - 1)])
 
 

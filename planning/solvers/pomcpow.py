@@ -84,6 +84,11 @@ class POMCPOWConfig:
     diluting it below fresh, optimistically rolled-out siblings; ``robust`` the value of its most visited
     action (ties by value), which exploration does not dilute either and one lucky few-visit child cannot
     inflate."""
+    bonus_realized: bool = False
+    """Add, per simulation, the belief-dependent reward of the observation child it reached, R(b, b_child)
+    from the two nodes' cached summaries, instead of the action's frozen E_o estimate: along a path the
+    TRU-style bonuses then telescope (U(b_root) - U(b_leaf)), so independently noisy estimates at many
+    children cannot be farmed by a max over them. The action's ``bonus`` is their running mean."""
     bonus_refresh: bool = False
     """Re-estimate an action's belief-dependent bonus as it is revisited (at visits 1, 2, 4, ...), averaging
     the draws, instead of freezing the first ``observation_samples``-draw estimate. False: estimated once."""
@@ -200,7 +205,8 @@ class POMCPOW:
         return primitive_of(best.action), info  # receding horizon: the first step of the best macro
 
     def _simulate(self, state, node: BeliefNode, rng: FastRandom) -> int:
-        """One simulation from ``node`` (iterative: a path of (belief node, action node, reward) is backed up)."""
+        """One simulation from ``node`` (iterative: a path of (belief node, action node, reward plus bonus) is
+        backed up)."""
         domain, cfg = self.domain, self.config
         gamma = domain.info.discount
         path: list[tuple[BeliefNode, ActionNode, float]] = []
@@ -208,12 +214,23 @@ class POMCPOW:
         reward_fn = self._belief_reward
         max_depth = self._depth
         refresh = cfg.bonus_refresh and reward_fn is not None
+        realized = cfg.bonus_realized and reward_fn is not None
         while depth < max_depth:
             anode = select_action(self, node, rng, max_depth - depth)
-            if anode.bonus is None or (refresh and anode.n == anode.bonus_next):
+            if realized:
+                if anode.bonus is None:
+                    anode.bonus = 0.0
+            elif anode.bonus is None or (refresh and anode.n == anode.bonus_next):
                 self._estimate_bonus(node, anode, rng)
             onode, state, reward, done, new = self._transition(node, anode, state, rng)
-            path.append((node, anode, reward))
+            if not realized:
+                bonus = anode.bonus
+            elif done or node.summary is None or onode.summary is None:
+                bonus = 0.0  # no bonus on terminal steps, as in _estimate_bonus
+            else:
+                bonus = reward_fn(state, anode.action, node.summary, onode.summary)
+                anode.bonus += (bonus - anode.bonus) / (anode.n + 1)
+            path.append((node, anode, reward + bonus))  # domain reward plus the belief-dependent reward
             depth += anode.repeat  # model steps, so the horizon counts a macro's k steps
             if done:
                 break
@@ -224,7 +241,7 @@ class POMCPOW:
         max_backup, robust_backup = cfg.backup == "max", cfg.backup == "robust"
         for bnode, anode, reward in reversed(path):
             discount = gamma if anode.repeat == 1 else gamma ** anode.repeat  # what follows a macro: g^k
-            value = reward + anode.bonus + discount * value  # domain reward plus the belief-dependent reward
+            value = reward + discount * value
             bnode.n += 1
             anode.n += 1
             anode.q += (value - anode.q) / anode.n

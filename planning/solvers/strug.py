@@ -17,6 +17,7 @@ STRUG checks that the domain offers the ``obs_log_likelihood`` the particle weig
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 from typing import ClassVar
@@ -68,6 +69,12 @@ class STRUGConfig(POMCPOWConfig):
     else ``root``."""
     node_plans: int = 4
     """Plans sampled per node matrix under ``tru_estimator=node`` (S is node_plans x M)."""
+    bonus_realized: bool | None = None
+    """As POMCPOW's (the realized, telescoping bonus); None: on under the node estimator (whose eq. 7
+    estimates are noisy and re-drawn per child), off under the root one."""
+    tru_common_noise: bool = True
+    """Under ``tru_estimator=node``, execute plans with the same noise at every node of a decision (common
+    random numbers), so a move that teaches nothing earns no bonus from estimation noise."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -99,7 +106,8 @@ class STRUG:
             raise ValueError(f"strug.tru_estimator=node plans at every node: {domain.info.name} has no heuristic_plan")
         self.domain = domain
         self.config = config
-        self.search = POMCPOW(domain, config)
+        realized = self.node_tru if config.bonus_realized is None else config.bonus_realized
+        self.search = POMCPOW(domain, dataclasses.replace(config, bonus_realized=realized))
         self.planner_config = DeterminizedPlannerConfig(sims=config.planner_sims)
 
     def plan(self, belief: ParticleBelief, rng) -> tuple[tuple, dict]:
@@ -126,6 +134,7 @@ class STRUG:
                 horizon=horizon,
                 rng=rng,
                 unbiased=cfg.tru_unbiased is not False,
+                noise_seed=int(rng.integers(2**63)) if cfg.tru_common_noise else None,
             )
         else:
             bonus = TRUBonus(

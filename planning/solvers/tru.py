@@ -15,6 +15,27 @@ import numpy as np
 from planning.core.belief_reward import RootParticles, UncertaintyReduction
 from planning.core.pomdp import POMDP
 from planning.solvers.common import execute_plan
+from planning.solvers.macro import primitive_of
+
+
+def commits(domain: POMDP, action) -> bool:
+    """Whether ``action`` is irreversible in ``domain`` (its optional ``irreversible(action)``; a macro as
+    its primitive). STRUG assumes information is gathered by reversible actions (the paper's first stated
+    limit): what an irreversible action reveals arrives with the commitment, and its value is already in
+    the action's own reward."""
+    irreversible = getattr(domain, "irreversible", None)
+    return bool(irreversible(primitive_of(action))) if callable(irreversible) else False
+
+
+class NoBonusForCommitments:
+    """A TRU bonus that pays nothing for irreversible actions, so a gamble (an Open on a hypothesis the
+    belief barely supports) is not also paid for the certainty its success would bring."""
+
+    def expected(self, b, action, rng) -> float:
+        return 0.0 if commits(self.domain, action) else super().expected(b, action, rng)
+
+    def __call__(self, state, action, b, b_next) -> float:
+        return 0.0 if commits(self.domain, action) else super().__call__(state, action, b, b_next)
 
 
 def compatibility_matrix(domain: POMDP, plans: list[list[tuple]], states, rollouts: int, rng) -> np.ndarray:
@@ -49,7 +70,7 @@ def task_relevant_uncertainty(S: np.ndarray, weights: np.ndarray, unbiased: bool
 
 
 @dataclass
-class TRUBonus(UncertaintyReduction):
+class TRUBonus(NoBonusForCommitments, UncertaintyReduction):
     """The belief-dependent reward beta * (TRU(b) - TRU(b')) over root-particle weights (eq. 8-9).
 
     Sign: the paper writes E[TRU(b') - TRU(b)] added with +beta, but its text rewards *reducing*
@@ -87,7 +108,7 @@ def node_compatibility_matrix(domain: POMDP, states, plan_indices, horizon: int,
 
 
 @dataclass
-class NodeTRUBonus(UncertaintyReduction):
+class NodeTRUBonus(NoBonusForCommitments, UncertaintyReduction):
     """beta * (TRU(b) - TRU(b')) with TRU recomputed on each node's own particles (eq. 7).
 
     Eq. 8 reweights the root particles and reuses the root's S, which assumes the latent state is static.
@@ -102,12 +123,17 @@ class NodeTRUBonus(UncertaintyReduction):
     """Which of the M carried particles plan at every node (chosen once per decision)."""
     horizon: int = 40
     rng: object = None
-    """Draws for the plan executions (the decision's generator)."""
+    """Draws for the plan executions (the decision's generator) where ``noise_seed`` is None."""
     unbiased: bool = True
+    noise_seed: int | None = None
+    """Seed of the plan executions' noise, reused for every belief (common random numbers): TRU(b) and
+    TRU(b') then differ by what the beliefs differ in, not by independent execution noise, which the
+    search's max over many children would otherwise farm as bonus. None: draws from ``rng``."""
 
     def root_particles(self, belief, rng) -> RootParticles:
         return self.root
 
     def uncertainty(self, b: RootParticles) -> float:
-        S = node_compatibility_matrix(self.domain, b.states, self.plan_indices, self.horizon, self.rng)
+        rng = self.rng if self.noise_seed is None else np.random.default_rng(self.noise_seed)
+        S = node_compatibility_matrix(self.domain, b.states, self.plan_indices, self.horizon, rng)
         return task_relevant_uncertainty(S, b.weights, self.unbiased)

@@ -153,3 +153,14 @@ def test_lightdark2d_tree_reaches_the_right_wall_with_macros(solver):
     action, info = planner.plan(belief, np.random.default_rng(0))
     domain.action_schema.validate(action)  # a primitive, not a macro
     assert info["depth_reached"] >= 9
+
+
+def test_pomcp_random_rollouts_draw_primitives_when_macros_are_on():
+    """Regression: POMCP's random rollout drew from its action list, macros included, and the domain's
+    step rejected a Macro; the rollout draws primitives."""
+    domain = make_domain("lightdark2d")
+    rng = np.random.default_rng(10001)
+    belief = ParticleBelief.from_sampler(domain.sample_initial_state, 100, rng)
+    planner = make_solver("pomcp", domain, num_sims=100, max_repeat=8, rollout="random")
+    action, _ = planner.plan(belief, np.random.default_rng(0))
+    domain.action_schema.validate(action)

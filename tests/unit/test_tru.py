@@ -6,10 +6,12 @@ import pytest
 
 from planning.core.belief import ParticleBelief
 from planning.core.belief_reward import RootParticles, sample_root_particles
+from planning.core.pomdp import DomainInfo, StepResult
 from planning.domains import make_domain
 from planning.domains.tiger import LEFT, RIGHT
 from planning.solvers.determinize import determinized_plan
 from planning.solvers.entropy_bonus import EntropyBonus
+from robot.domain import ManipulationPOMDP
 from planning.solvers.tru import NodeTRUBonus, TRUBonus, compatibility_matrix, task_relevant_uncertainty
 
 
@@ -138,3 +140,58 @@ def test_eq7_pays_little_for_a_split_that_carries_no_task_information():
 
     irrelevant, relevant = mean_bonus(at_top, ("up", 0.0)), mean_bonus(at_left, ("left", 1.0))
     assert relevant > 10.0 and abs(irrelevant) < 0.15 * relevant
+
+
+def test_common_noise_makes_eq7_tru_a_function_of_the_belief_alone():
+    """Issue 20, bonus farming: with ``noise_seed`` every TRU evaluation executes plans with the same noise,
+    so TRU(b) - TRU(b') holds no independent execution noise for the search's max to farm; without it,
+    two evaluations of one belief differ."""
+    domain = make_domain("lightdark2d")
+    rng = np.random.default_rng(3)
+    root = _carried([(x, 5.0, False) for x in rng.uniform(1.0, 6.0, 20)])
+    plans = tuple(int(i) for i in rng.permutation(20)[:4])
+    common = NodeTRUBonus(domain, beta=0.25, root=root, plan_indices=plans, horizon=40, rng=rng, noise_seed=7)
+    fresh = NodeTRUBonus(domain, beta=0.25, root=root, plan_indices=plans, horizon=40, rng=rng)
+    assert common.uncertainty(root) == common.uncertainty(root)
+    assert len({fresh.uncertainty(root) for _ in range(5)}) > 1
+
+
+class _Commit:
+    """Two kinds, 50/50. ``probe`` shows the kind at a cost; ``commit_a`` / ``commit_b`` bet on it and show it
+    too (an Open whose outcome reveals the hypothesis). ``irreversible`` is set per test."""
+
+    info = DomainInfo("commit", 0.95, 5, (-10.0, 10.0), False)
+    irreversible = None
+
+    def step(self, s, a, rng):
+        return StepResult(s, s, -1.0 if a[0] == "probe" else 0.0, False)
+
+    def is_terminal(self, s):
+        return False
+
+    def obs_log_likelihood(self, obs, s, a):
+        return 0.0 if obs == s else -np.inf
+
+
+@pytest.mark.parametrize("declared", [False, True])
+def test_an_irreversible_action_earns_no_tru_bonus_for_what_it_reveals(declared):
+    """Issue 20, item 7: the robot's Open on a hypothesis the belief barely supports was also paid the TRU
+    its success would remove (bonus 6.0 at the root, measured), and won the root before any pull. With
+    ``irreversible`` declared the bet earns nothing; probing, which reveals the same, still earns it."""
+    domain = _Commit()
+    if declared:
+        domain.irreversible = lambda a: a[0].startswith("commit")
+    root = RootParticles(("a", "b"), np.zeros(2))
+    bonus = TRUBonus(domain, beta=1.0, S=np.array([[10.0, -10.0], [-10.0, 10.0]]), root=root)
+    b = bonus.root_belief(None, np.random.default_rng(0))
+    rng = np.random.default_rng(0)
+    assert bonus.expected(b, ("probe",), rng) == pytest.approx(200.0)
+    assert bonus.expected(b, ("commit_a",), rng) == (0.0 if declared else pytest.approx(200.0))
+    after = bonus.next_belief(b, ("commit_a",), "a", rng)
+    assert bonus(None, ("commit_a",), b, after) == (0.0 if declared else pytest.approx(200.0))
+
+
+def test_the_robot_domain_declares_its_opens_irreversible():
+    irreversible = ManipulationPOMDP.irreversible
+    assert irreversible(None, ("OpenDrawer:2", 0.4)) and irreversible(None, ("OpenDoor:0", 0.1))
+    assert not any(irreversible(None, a) for a in [("PullH:0", 0.2, 0.3), ("Push:1", 0.5, 0.5), ("Pick",), ("Place",)])
