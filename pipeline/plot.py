@@ -25,6 +25,7 @@ from hydra.core.config_store import ConfigStore  # noqa: E402
 from omegaconf import MISSING, DictConfig  # noqa: E402
 
 from pipeline.builders import ConfigError, build_experiment  # noqa: E402
+from pipeline.config_schema import register_configs  # noqa: E402
 from planning.core.simulate import episode_streams  # noqa: E402
 from pipeline.files import write_config, write_json_atomic  # noqa: E402
 from planning.analysis.uncertainty import particle_cloud, uncertainty_trace  # noqa: E402
@@ -64,6 +65,7 @@ class PlotConfig:
     """Belief particles drawn per step in trajectories.png."""
 
 
+register_configs()  # the domain / solver / updater schemas its defaults name
 ConfigStore.instance().store(name="plot_schema", node=PlotConfig)
 
 
