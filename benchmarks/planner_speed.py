@@ -1,4 +1,4 @@
-"""Planner speed: simulations per second and mean discounted return, against outside references.
+"""Planner speed: simulations per second and mean discounted return, against peer planners run in the same invocation.
 
     python benchmarks/planner_speed.py                 # 100 tiger + 100 lightdark1d episodes (~2-3 min)
     python benchmarks/planner_speed.py --quick         # 20 + 10 episodes, a smoke check
@@ -43,13 +43,6 @@ POMDPPLANNERS_VENV = ROOT / "benchmarks" / ".venv-pomdpplanners"
 POMDPPLANNERS_SCRIPT = ROOT / "benchmarks" / "pomdpplanners_lightdark1d.py"
 POMDPPLANNERS_VERSION = "0.6.0"
 
-# Quoted, not measured here: an earlier run on this machine.
-REFERENCES = {
-    "pomdp_py_tiger_earlier_run": {
-        "source": "pomdp_py 1.3.5.1 POMCP, terminating tiger, 1000 sims/step, earlier run on this machine",
-        "sims_per_second": 88_000, "mean": 5.46, "stderr": 0.70,
-    },
-}
 TARGETS = {"tiger_ratio_min": 2.0, "lightdark1d_ratio_min": 2.0, "lightdark1d_mean_min": 2.72}
 
 
@@ -252,11 +245,8 @@ def main(argv: list[str] | None = None) -> None:
             # Both means are noisy (SE ~0.7 at 100 episodes); these say what a perfect planner would score.
             "exact_optimal_value": exact_value("tiger"),
             "listen_once_then_open_value": threshold_policy_value(make_domain("tiger"), 1),
-            "ratio_vs_earlier_pomdp_py_reference": ours_tiger["sims_per_second"]
-            / REFERENCES["pomdp_py_tiger_earlier_run"]["sims_per_second"],
         },
         "lightdark1d": lightdark_section(ours_ld, theirs_ld, theirs_ld_unfixed),
-        "references": REFERENCES,
         "targets": TARGETS,
     }))
 

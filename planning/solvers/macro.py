@@ -87,7 +87,7 @@ class MacroModel:
         return _new_tuple(StepResult, (state, obs, total, done))
 
     def _macro_loglik(self, obs, next_state, action) -> float:
-        return self._loglik(obs, next_state, action.primitive if type(action) is Macro else action)
+        return self._loglik(obs, next_state, primitive_of(action))
 
 
 def macro_model(domain: POMDP, max_repeat: int):

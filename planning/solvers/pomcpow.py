@@ -100,7 +100,7 @@ class POMCPOWConfig:
     repeat_actions: str = "continuous"
     """Which actions take a repeat count when ``max_repeat`` > 1: ``continuous`` those with continuous
     parameters (k is widened with them); ``all`` every action, parameterless ones too -- on a finite schema
-    that multiplies the branching UCB must try in full, which cost tiger returns (docs/results.md, issue 20)."""
+    that multiplies the branching UCB must try in full, and a repeated reading keeps only its last one."""
     final_action: str = "q"
     """How the root action is chosen: ``q`` the highest value estimate; ``visits`` the most simulated (robust
     under widening, where a fresh child seen once by a rollout can carry an optimistic value); ``lcb`` the

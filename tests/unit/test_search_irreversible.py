@@ -79,7 +79,7 @@ def _risky_picks(final_action: str, backup: str, seeds=range(20), solver="pomcpo
 
 @pytest.mark.parametrize("delayed", [False, True])
 def test_one_lucky_rollout_makes_the_highest_q_root_choice_open_the_wrong_way(delayed):
-    """The failure this guards against (so the test below means something): 6 and 5 of 40 seeds."""
+    """The failure the tests below guard against does happen here (so they mean something)."""
     assert _risky_picks("q", "mean", seeds=range(40), delayed=delayed) >= 3
 
 

@@ -176,7 +176,7 @@ class _Commit:
 @pytest.mark.parametrize("declared", [False, True])
 def test_an_irreversible_action_earns_no_tru_bonus_for_what_it_reveals(declared):
     """Issue 20, item 7: the robot's Open on a hypothesis the belief barely supports was also paid the TRU
-    its success would remove (bonus 6.0 at the root, measured), and won the root before any pull. With
+    its success would remove, and won the root before any pull (docs/results.md, issue 20). With
     ``irreversible`` declared the bet earns nothing; probing, which reveals the same, still earns it."""
     domain = _Commit()
     if declared:
