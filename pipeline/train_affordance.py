@@ -1,6 +1,10 @@
 """Train the PullH/PullV actionability U-Net on collected interactions (seeded, resumable, TensorBoard).
 
     python -m pipeline.train_affordance dataset=data/affordance/mixed_seed0
+    python -m pipeline.train_affordance 'dataset=[data/affordance/mixed_seed0_n120,data/affordance/real_train]'  # one set
+
+A list of datasets trains on all their frames as one set (concatenated in the given order); they must share
+the camera's optics.
 """
 import dataclasses
 from pathlib import Path
@@ -16,7 +20,7 @@ from perception.affordance.train import AffordanceTrainConfig
 from perception.detector.dataset import read_manifest
 from pipeline.files import write_config
 from pipeline.schemas import schema_of
-from pipeline.validate import check_at_least
+from pipeline.validate import ConfigError, check_at_least
 from pipeline.hydra_setup import stage_main
 
 UNetSchema = schema_of(UNetConfig, "UNetSchema", __name__)
@@ -28,7 +32,7 @@ class TrainAffordanceSchema:
     paths: Any = MISSING
     model: UNetSchema = dataclasses.field(default_factory=UNetSchema)
     train: AffordanceTrainSchema = dataclasses.field(default_factory=AffordanceTrainSchema)
-    dataset: str = MISSING
+    dataset: Any = MISSING  # an interaction dataset directory, or a list of them (one training set)
     out_dir: str = MISSING
     device: str = "cpu"
     num_threads: int = 1
@@ -47,11 +51,15 @@ def run(cfg) -> dict:
 
     train_cfg = AffordanceTrainConfig(**OmegaConf.to_container(cfg.train, resolve=True))
     model_cfg = unet_config(cfg)
-    read_manifest(cfg.dataset, COLLECT_COMMAND)  # a missing or empty dataset fails before anything is written
+    datasets = [str(d) for d in cfg.dataset] if OmegaConf.is_list(cfg.dataset) else str(cfg.dataset)
+    if not datasets:
+        raise ConfigError("dataset=[]: give an interaction dataset directory (or a list of them)")
+    for d in [datasets] if isinstance(datasets, str) else datasets:
+        read_manifest(d, COLLECT_COMMAND)  # a missing or empty dataset fails before anything is written
     torch.set_num_threads(check_at_least(cfg.num_threads, "num_threads", 1))
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "train_config.yaml")
-    summary = train_affordance(cfg.dataset, out_dir, model_cfg, train_cfg, cfg.device, cfg.progress)
+    summary = train_affordance(datasets, out_dir, model_cfg, train_cfg, cfg.device, cfg.progress)
     print(f"trained to step {summary['step']} in {summary['seconds']:.1f} s; checkpoint {summary['checkpoint']}")
     return summary
 

@@ -16,6 +16,7 @@ import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 import torch
@@ -26,7 +27,7 @@ from tqdm import tqdm
 from perception.affordance.model import ActionabilityUNet, UNetConfig
 from perception.checkpoint_io import CheckpointError, checkpoint_path, read_checkpoint, resume_checkpoint, save_atomic
 from perception.config_checks import check_at_least, check_positive
-from perception.detector.dataset import DatasetError, read_manifest
+from perception.detector.dataset import DatasetError, optics, read_manifest
 from perception.detector.train import batch_indices
 
 KIND = "affordance"
@@ -68,21 +69,34 @@ class AffordanceTrainConfig:
 
 
 class InteractionDataset:
-    """Frames and labels of an interaction dataset (``perception.affordance.collect``), in memory."""
+    """Frames and labels of one or more interaction datasets (``perception.affordance.collect``), in memory.
 
-    def __init__(self, root: str | Path, image_size: int):
-        self.root = Path(root)
-        self.manifest = read_manifest(self.root, COLLECT_COMMAND)
+    Several roots are one set, concatenated in the given order (frame indices offset per root); they must
+    share the camera's optics. ``manifest`` is the first root's, ``manifests`` all of them."""
+
+    def __init__(self, root: str | Path | Sequence[str | Path], image_size: int):
+        roots = [Path(root)] if isinstance(root, (str, Path)) else [Path(r) for r in root]
+        if not roots:
+            raise DatasetError("dataset=[]: give an interaction dataset directory (or a list of them)")
+        self.roots = roots
+        self.root = roots[0]
+        self.manifests = [read_manifest(r, COLLECT_COMMAND) for r in roots]
+        self.manifest = self.manifests[0]
+        for r, m in zip(roots[1:], self.manifests[1:]):
+            if optics(m) != optics(self.manifest):
+                raise DatasetError(f"dataset={r}: camera {optics(m)} differs from {optics(self.manifest)} of the "
+                                   f"first dataset {roots[0]}; collect them with the same camera.*")
         parts = {k: [] for k in ("rgb", "depth", "mask", "movable", "frame", "pixel", "primitive", "success")}
         offset = 0
         self.frames: list[dict] = []
-        for shard in self.manifest["shards"]:
-            folder = self.root / shard["path"]
-            with np.load(folder / "frames.npz") as data:
-                for k in parts:  # ``bool + 0`` would promote the masks and labels to int64 (``~`` then is -1/-2)
-                    parts[k].append(data[k] + offset if k == "frame" else data[k])
-            self.frames += json.loads((folder / "frames.json").read_text())["frames"]
-            offset = len(self.frames)
+        for r, manifest in zip(roots, self.manifests):
+            for shard in manifest["shards"]:
+                folder = r / shard["path"]
+                with np.load(folder / "frames.npz") as data:
+                    for k in parts:  # ``bool + 0`` would promote the masks and labels to int64 (``~`` then is -1/-2)
+                        parts[k].append(data[k] + offset if k == "frame" else data[k])
+                self.frames += json.loads((folder / "frames.json").read_text())["frames"]
+                offset = len(self.frames)
         for k, v in parts.items():
             setattr(self, k, np.concatenate(v))
         for k in ("movable", "success"):
@@ -91,6 +105,12 @@ class InteractionDataset:
         if self.rgb.shape[1:3] != (image_size, image_size):
             raise DatasetError(f"dataset={self.root}: images are {self.rgb.shape[1]}x{self.rgb.shape[2]}, the "
                                f"affordance model expects {image_size}x{image_size} (model.image_size)")
+
+    @property
+    def dataset_hash(self) -> str | list[str]:
+        """The manifests' config hashes: one root's hash (a string), or the list of them."""
+        hashes = [m["config_hash"] for m in self.manifests]
+        return hashes[0] if len(hashes) == 1 else hashes
 
     def __len__(self) -> int:
         return len(self.rgb)
@@ -131,14 +151,14 @@ class InteractionDataset:
         return target, weight
 
 
-def train_affordance(dataset_dir: str | Path, out_dir: str | Path, model_cfg: UNetConfig = UNetConfig(),
+def train_affordance(dataset_dir: str | Path | Sequence[str | Path], out_dir: str | Path, model_cfg: UNetConfig = UNetConfig(),
                      cfg: AffordanceTrainConfig = AffordanceTrainConfig(), device: str = "cpu",
                      progress: bool = True) -> dict:
     """Train (or resume) up to ``cfg.steps``; returns ``{"step", "losses", "seconds", "checkpoint"}``."""
     out_dir = Path(out_dir)
     data = InteractionDataset(dataset_dir, model_cfg.image_size)
     schedule = {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("checkpoint_every", "log_every")}
-    identity = {"train": schedule, "dataset_hash": data.manifest["config_hash"]}
+    identity = {"train": schedule, "dataset_hash": data.dataset_hash}
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(cfg.seed)
         model = ActionabilityUNet(model_cfg).to(device).train()

@@ -38,7 +38,7 @@ def test_unet_shapes_and_wrong_size():
         model(torch.zeros(1, 3, 32, 32))
 
 
-def _synthetic_dataset(root, frames: int = 6, size: int = 16, shards: int = 2):
+def _synthetic_dataset(root, frames: int = 6, size: int = 16, shards: int = 2, config: dict | None = None):
     """An interaction dataset on disk without simulation: the right half of each image is a movable part
     (bright), PullH succeeds on it and PullV fails; the left half is a fixed body (dark)."""
     from perception.dataset.shards import update_manifest, write_shard
@@ -64,7 +64,7 @@ def _synthetic_dataset(root, frames: int = 6, size: int = 16, shards: int = 2):
         write_shard(root, s, arrays, {"frames": {"frames": [{"object": f"obj{s}", "object_index": s}] * per_shard},
                                       "summary": {"frames": per_shard, "interactions": len(t),
                                                   "successes": int(t[:, 4].sum()), "objects": [f"obj{s}"]}})
-    update_manifest(root, {"synthetic": True}, shards)
+    update_manifest(root, config or {"synthetic": True}, shards)
     return root
 
 
@@ -90,6 +90,26 @@ def test_interaction_dataset_keeps_bool_masks_and_nonnegative_weights(tmp_path):
         on[tuple(torch.from_numpy(data.pixel[sel & (data.primitive == p)]).T)] = True
         assert float(balanced[p][on].sum()) == pytest.approx(1.0)
         assert float(balanced[p, :, :8].sum()) == pytest.approx(1.5)
+
+
+def test_interaction_datasets_concatenate_as_one_set(tmp_path):
+    """A list of roots is one set: frames in order, indices offset per root, labels per frame kept; a root
+    collected with other camera optics is refused by name."""
+    from perception.affordance.train import InteractionDataset
+    from perception.detector.dataset import DatasetError
+
+    a = InteractionDataset(_synthetic_dataset(tmp_path / "a"), 16)
+    both = InteractionDataset([_synthetic_dataset(tmp_path / "a"), _synthetic_dataset(tmp_path / "b", frames=4)], 16)
+    assert len(both) == len(a) + 4 and len(both.frames) == len(both)
+    assert sorted(set(both.frame.tolist())) == list(range(10))
+    for i in (0, 5):
+        assert all(torch.equal(x, y) for x, y in zip(a.labels(i, 1.5, 3.0, 0.1), both.labels(i, 1.5, 3.0, 0.1)))
+    assert isinstance(a.dataset_hash, str) and len(both.dataset_hash) == 2
+    cam = {"width": 16, "height": 16, "fovy_deg": 60.0, "near": 0.1, "far": 10.0}
+    first = _synthetic_dataset(tmp_path / "c", config={"camera": cam})
+    other = _synthetic_dataset(tmp_path / "d", config={"camera": {**cam, "fovy_deg": 40.0}})
+    with pytest.raises(DatasetError, match=r"dataset=.*d: camera .* differs"):
+        InteractionDataset([first, other], 16)
 
 
 def test_training_fits_the_labels(tmp_path):
