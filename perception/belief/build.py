@@ -14,6 +14,7 @@ import torch
 from perception.belief.association import CandidateLinks, associate, lift_detections
 from perception.belief.cloud import ObservedCloud, fuse_views
 from perception.belief.config import BeliefConfig, BeliefError
+from perception.belief.handles import split_by_handles
 from perception.belief.particles import KinematicBelief
 from perception.belief.sampling import sample_particles
 from perception.detector.predict import Predictor
@@ -89,7 +90,7 @@ def detect_links(frames: list[Frame], predictor: Predictor, config: BeliefConfig
         log.warning("views %s have no detection in any of %d samples; their points stay in the cloud and the "
                     "other views' detections make the candidate links", empty, config.n_samples)
     lifted = lift_detections(cloud, samples, np.stack([f.extrinsics for f in frames]), config)
-    links = associate(cloud, lifted, config, raw_count=sum(per_view))
+    links = split_by_handles(cloud, associate(cloud, lifted, config, raw_count=sum(per_view)), config)
     seconds["association"] = time.perf_counter() - start
     return Observation(frames, cloud, links, per_view, seconds)
 

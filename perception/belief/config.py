@@ -56,6 +56,22 @@ class BeliefConfig:
     """A candidate link needs at least ``max(1, this * n_samples)`` detections (spurious one-off masks fall out)."""
     min_segment_points: int = 20
     """A candidate link whose segment keeps fewer fused points is dropped."""
+    # --- handle split (``perception.belief.handles``) ---------------------------------------------------
+    split_by_handles: bool = True
+    """Cut a candidate link whose vertical front has rows of handles at different heights into one link per
+    row (a closed drawer over a door is one flat front at 128 px; its handles are not)."""
+    handle_offset: tuple[float, float] = (0.012, 0.07)
+    """Distances in front of the face plane of a handle's points, metres."""
+    handle_inside: float = 0.97
+    """Handle points lie inside the face's rectangle shrunk to this fraction (not its rim)."""
+    handle_radius: float = 0.025
+    """Handle points closer than this are one handle, metres."""
+    handle_min_points: int = 5
+    """Fewest fused points of a handle."""
+    handle_max_extent: float = 0.3
+    """Largest extent of a handle along either face edge, metres (larger protrusions are not handles)."""
+    split_min_gap: float = 0.1
+    """Handles at heights closer than this are one row, metres."""
     # --- particles -----------------------------------------------------------------------------------
     num_particles: int = 100
     """M, particles (complete kinematic-model hypotheses)."""
@@ -92,6 +108,13 @@ class BeliefConfig:
         for name in ("n_samples", "num_particles"):
             if getattr(self, name) < 1:
                 raise ValueError(f"BeliefConfig.{name}={getattr(self, name)} must be >= 1")
+        if not 0.0 <= self.handle_offset[0] < self.handle_offset[1]:
+            raise ValueError(f"BeliefConfig.handle_offset={self.handle_offset} must be (lo, hi) with 0 <= lo < hi (metres)")
+        for name in ("handle_radius", "handle_max_extent", "split_min_gap", "handle_inside"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"BeliefConfig.{name}={getattr(self, name)} must be > 0")
+        if self.handle_min_points < 1:
+            raise ValueError(f"BeliefConfig.handle_min_points={self.handle_min_points} must be >= 1")
         if self.edge_jitter < 0:
             raise ValueError(f"BeliefConfig.edge_jitter={self.edge_jitter} must be >= 0 (metres)")
         if not 0.0 <= self.edge_percentile < 50.0:
