@@ -45,7 +45,8 @@ class LiftedDetection:
 @dataclass(frozen=True)
 class CandidateLinks:
     """K candidate movable links: (K, N) exclusive bool ``segments`` over the fused cloud, (K,) majority
-    ``labels``, and per link its associated detections (best score first)."""
+    ``labels``, and per link its associated detections (best score first; none for a piece of a link that
+    ``handles.split_by_handles`` cut)."""
 
     segments: np.ndarray
     labels: np.ndarray

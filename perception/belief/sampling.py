@@ -7,7 +7,9 @@ its world-frame axis and origin), otherwise one of the segment's five geometric 
 proportion to the link's mean detected type probabilities (systematically, so each proposal gets its share),
 a revolute edge shifted across the face by N(0, ``edge_jitter``). Axes are oriented so positive motion opens the
 part toward the viewer; prismatic origins are the segment centroid; limits come from the config; every
-joint is observed closed (current = lower = 0). Weights are uniform. World frame, metres, radians.
+joint is observed closed (current = lower = 0). A link without detections of its own (a piece of a link
+cut by ``handles.split_by_handles``: the detections saw the whole front) takes every joint from geometry,
+prismatic and revolute equally likely. Weights are uniform. World frame, metres, radians.
 """
 from __future__ import annotations
 
@@ -39,7 +41,9 @@ def _prismatic_upper(points: np.ndarray, axis: np.ndarray, config: BeliefConfig)
 
 
 def _geometric_weights(links: CandidateLinks, k: int, config: BeliefConfig) -> np.ndarray:
-    """(5,) probabilities of the five geometric proposals of link ``k``."""
+    """(5,) probabilities of the five geometric proposals of link ``k`` (types equally likely without detections)."""
+    if not links.detections[k]:
+        return np.r_[0.5, np.full(4, 0.125)]
     probs = np.mean([d.type_probs for d in links.detections[k]], axis=0)
     movable = probs[PRISMATIC] + probs[REVOLUTE]
     informed = np.r_[probs[PRISMATIC], np.full(4, probs[REVOLUTE] / 4)] / max(movable, 1e-12)
@@ -76,10 +80,10 @@ def sample_particles(cloud: ObservedCloud, links: CandidateLinks, config: Belief
         g_weights = _geometric_weights(links, k, config)
         dets = links.detections[k]
         scores = np.array([d.score for d in dets])
-        use_geometry = rng.random(m) < config.geometric_fraction
+        use_geometry = rng.random(m) < config.geometric_fraction if dets else np.ones(m, bool)
         pick_geometry = np.zeros(m, np.int64)
         pick_geometry[use_geometry] = _systematic(g_weights, int(use_geometry.sum()), rng)
-        pick_detection = rng.choice(len(dets), size=m, p=scores / scores.sum())
+        pick_detection = rng.choice(len(dets), size=m, p=scores / scores.sum()) if dets else np.zeros(m, np.int64)
         edge_shift = rng.normal(0.0, config.edge_jitter, size=m)
         for p in range(m):
             if use_geometry[p]:

@@ -27,7 +27,7 @@ def _front(handles: list[tuple[float, float, float, float]]) -> tuple[ObservedCl
     n = len(points)
     cloud = ObservedCloud(points, normals, np.full((1, 2, 2), -1), np.ones((1, n), bool), VIEWER[None],
                           np.zeros(n, np.int32), ())
-    links = CandidateLinks(np.ones((1, n), bool), np.array([1]), ((),), {"links": 1})
+    links = CandidateLinks(np.ones((1, n), bool), np.array([1]), (("a detection",),), {"links": 1})
     return cloud, links
 
 
@@ -38,7 +38,20 @@ def test_handles_at_two_heights_cut_the_front_between_them():
     assert (out.segments.sum(axis=0) == 1).all(), "the pieces partition the segment"
     low, high = (cloud.points[s, 2] for s in out.segments)
     assert low.max() < 0.56 and high.min() > 0.54, "cut at the mid-height 0.55"
-    assert out.labels.tolist() == [1, 1] and len(out.detections) == 2
+    assert out.labels.tolist() == [1, 1] and out.detections == ((), ()), "pieces: no detections of their own"
+
+
+def test_pieces_draw_joints_from_geometry_with_types_even():
+    """A piece has no detections: every particle's joint is a geometric proposal, half of them prismatic."""
+    from perception.belief.particles import PRISMATIC
+    from perception.belief.sampling import sample_particles
+
+    cloud, links = _front([(0.2, 0.3, 0.02, 0.12), (0.0, 0.8, 0.15, 0.02)])
+    out = split_by_handles(cloud, links, BeliefConfig())
+    belief = sample_particles(cloud, out, BeliefConfig(num_particles=200), np.random.default_rng(0),
+                              np.eye(3)[None], np.eye(4)[None], (2, 2))
+    assert (np.asarray(belief.meta["joint_source"]) == 1).all()
+    assert (belief.joint_type == PRISMATIC).mean(axis=0) == pytest.approx([0.5, 0.5], abs=0.01)
 
 
 def test_no_cut_for_one_row_of_handles_or_when_off():
