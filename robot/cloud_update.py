@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from perception.observation.likelihood import ObservationModel, ObservationModelConfig, gaussian_log_density
+from perception.observation.likelihood import ObservationModel, ObservationModelConfig
 from perception.observation.scene import PredictedScene
 from perception.observation.visibility import PinholeCamera, VisibilityConfig, moved_visible_mask, seen_before_mask
 from planning.core.belief import ParticleBelief
@@ -73,7 +73,7 @@ class CloudUpdater:
                                np.tile(np.eye(4), (sum(alive), 1, 1, 1)))
         distances = np.full(len(states), np.inf)
         distances[np.array(alive)] = self.model.distances(observed, scene, before=self.domain.model.belief.points)
-        return gaussian_log_density(distances, self.model.config.sigma), distances
+        return self.model.log_density(distances), distances
 
     def amount_candidates(self, before, after, link: int) -> list:
         """States like ``after`` whose ``link`` moved by each of ``amount_fractions`` of the predicted motion

@@ -33,6 +33,11 @@ class ObservationModelConfig:
     percentile: float = 95.0
     """Percentile (0, 100] of ``changed`` and ``percentile``; 95 tolerates newly exposed surfaces and
     segmentation bleed."""
+    misfit_sigma: bool = False
+    """Add the best particle's distance to the noise: sigma_eff^2 = sigma^2 + min_p d_p^2 over the particles
+    scored together (``misfit_log_density``). Where no hypothesis explains the cloud better than d_min (a
+    segment holding body points, a hinge a few cm off), distance differences well under d_min are model
+    error, not evidence; at sigma = 1e-3 a 1 mm difference at d = 3 cm is already 30 nats."""
     change_radius: float = 0.015
     """``changed`` only: distance (m) from every before-action point beyond which a point counts as changed;
     above the sampling gaps between a render and the belief's cloud (1.5x its 1 cm voxel); chosen on tuning
@@ -53,6 +58,15 @@ def gaussian_log_density(distance: np.ndarray, sigma: float) -> np.ndarray:
     """log N(distance; 0, sigma^2), elementwise; finite for every finite distance."""
     distance = np.asarray(distance, dtype=np.float64)
     return -0.5 * (distance / sigma) ** 2 - np.log(sigma * np.sqrt(2.0 * np.pi))
+
+
+def misfit_log_density(distance: np.ndarray, sigma: float) -> np.ndarray:
+    """log N(distance; 0, sigma_eff^2) with sigma_eff^2 = sigma^2 + (the smallest finite distance)^2: the
+    Gaussian widened by the misfit no particle of the set avoids (infinite distances stay -inf)."""
+    distance = np.asarray(distance, dtype=np.float64)
+    finite = distance[np.isfinite(distance)]
+    floor = float(finite.min()) if len(finite) else 0.0
+    return gaussian_log_density(distance, float(np.hypot(sigma, floor)))
 
 
 def normalized_log_weights(log_weights: np.ndarray) -> np.ndarray:
@@ -85,4 +99,9 @@ class ObservationModel:
     def log_likelihood(self, observed: np.ndarray, scene: PredictedScene, before: np.ndarray | None = None
                        ) -> np.ndarray:
         """(P,) float64 log Z(o | s_p, a); ``before`` as for ``distances``."""
-        return gaussian_log_density(self.distances(observed, scene, before), self.config.sigma)
+        return self.log_density(self.distances(observed, scene, before))
+
+    def log_density(self, distances: np.ndarray) -> np.ndarray:
+        """(P,) log-likelihoods of one observation's (P,) distances (metres) under this config's noise."""
+        density = misfit_log_density if self.config.misfit_sigma else gaussian_log_density
+        return density(distances, self.config.sigma)
