@@ -33,11 +33,11 @@ class ObservationModelConfig:
     percentile: float = 95.0
     """Percentile (0, 100] of ``changed`` and ``percentile``; 95 tolerates newly exposed surfaces and
     segmentation bleed."""
-    misfit_sigma: bool = False
-    """Add the best particle's distance to the noise: sigma_eff^2 = sigma^2 + min_p d_p^2 over the particles
-    scored together (``misfit_log_density``). Where no hypothesis explains the cloud better than d_min (a
-    segment holding body points, a hinge a few cm off), distance differences well under d_min are model
-    error, not evidence; at sigma = 1e-3 a 1 mm difference at d = 3 cm is already 30 nats."""
+    misfit_fraction: float = 0.0
+    """Widen the noise by this fraction of the best particle's distance: sigma_eff^2 = sigma^2 + (f min_p d_p)^2
+    over the particles scored together (``misfit_log_density``; 0: off). Where no hypothesis explains the
+    cloud better than d_min (a segment holding body points, a hinge a few cm off), differences well under
+    d_min are model error, not evidence; at sigma = 1e-3 a 1 mm difference at d = 3 cm is already 30 nats."""
     change_radius: float = 0.015
     """``changed`` only: distance (m) from every before-action point beyond which a point counts as changed;
     above the sampling gaps between a render and the belief's cloud (1.5x its 1 cm voxel); chosen on tuning
@@ -48,6 +48,8 @@ class ObservationModelConfig:
             raise ValueError(f"ObservationModelConfig.sigma={self.sigma} must be > 0 (metres)")
         if self.distance not in DISTANCES:
             raise ValueError(f"ObservationModelConfig.distance={self.distance!r}, expected one of {DISTANCES}")
+        if not self.misfit_fraction >= 0:
+            raise ValueError(f"ObservationModelConfig.misfit_fraction={self.misfit_fraction} must be >= 0")
         if not 0 < self.percentile <= 100:
             raise ValueError(f"ObservationModelConfig.percentile={self.percentile} must be in (0, 100]")
         if not self.change_radius > 0:
@@ -60,12 +62,12 @@ def gaussian_log_density(distance: np.ndarray, sigma: float) -> np.ndarray:
     return -0.5 * (distance / sigma) ** 2 - np.log(sigma * np.sqrt(2.0 * np.pi))
 
 
-def misfit_log_density(distance: np.ndarray, sigma: float) -> np.ndarray:
-    """log N(distance; 0, sigma_eff^2) with sigma_eff^2 = sigma^2 + (the smallest finite distance)^2: the
-    Gaussian widened by the misfit no particle of the set avoids (infinite distances stay -inf)."""
+def misfit_log_density(distance: np.ndarray, sigma: float, fraction: float = 1.0) -> np.ndarray:
+    """log N(distance; 0, sigma_eff^2) with sigma_eff^2 = sigma^2 + (fraction x the smallest finite distance)^2:
+    the Gaussian widened by the misfit no particle of the set avoids (infinite distances stay -inf)."""
     distance = np.asarray(distance, dtype=np.float64)
     finite = distance[np.isfinite(distance)]
-    floor = float(finite.min()) if len(finite) else 0.0
+    floor = fraction * float(finite.min()) if len(finite) else 0.0
     return gaussian_log_density(distance, float(np.hypot(sigma, floor)))
 
 
@@ -103,5 +105,6 @@ class ObservationModel:
 
     def log_density(self, distances: np.ndarray) -> np.ndarray:
         """(P,) log-likelihoods of one observation's (P,) distances (metres) under this config's noise."""
-        density = misfit_log_density if self.config.misfit_sigma else gaussian_log_density
-        return density(distances, self.config.sigma)
+        if self.config.misfit_fraction > 0:
+            return misfit_log_density(distances, self.config.sigma, self.config.misfit_fraction)
+        return gaussian_log_density(distances, self.config.sigma)

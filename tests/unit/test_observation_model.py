@@ -238,7 +238,7 @@ def test_changed_distance_sees_a_small_moved_link_that_the_whole_cloud_percentil
     assert nothing_moved[2] == 0.0 and nothing_moved[0] > 0.0
 
 
-def test_misfit_sigma_widens_the_noise_by_the_best_particles_distance():
+def test_misfit_fraction_widens_the_noise_by_the_best_particles_distance():
     """At sigma = 1 mm, 3 cm misfits 3 mm apart are ~100 nats apart; with the best particle's 3.3 cm added to
     the noise they are a tenth of a nat apart, while a 13 cm miss stays decisive and an infinite one -inf."""
     from perception.observation.likelihood import (ObservationModel, ObservationModelConfig, gaussian_log_density,
@@ -250,5 +250,9 @@ def test_misfit_sigma_widens_the_noise_by_the_best_particles_distance():
     wide = misfit_log_density(d, 1e-3)
     assert 0 < wide[0] - wide[1] < 0.2 and wide[0] - wide[2] > 5 and wide[3] == -np.inf
     assert np.allclose(misfit_log_density(np.array([0.0, 0.002]), 1e-3), gaussian_log_density(np.array([0.0, 0.002]), 1e-3))
-    assert np.array_equal(ObservationModel(ObservationModelConfig(misfit_sigma=True)).log_density(d), wide)
+    assert np.array_equal(ObservationModel(ObservationModelConfig(misfit_fraction=1.0)).log_density(d), wide)
+    quarter = ObservationModel(ObservationModelConfig(misfit_fraction=0.25)).log_density(d)
+    assert wide[0] - wide[1] < quarter[0] - quarter[1] < plain[0] - plain[1]
+    with pytest.raises(ValueError, match="misfit_fraction"):
+        ObservationModelConfig(misfit_fraction=-0.1)
     assert np.array_equal(ObservationModel(ObservationModelConfig()).log_density(d), plain)
