@@ -6,6 +6,9 @@
 # Real objects at real size (num_objects: the set's size; copies under out_dir/objects/real):
 #   python -m pipeline.collect_interactions object=real_val configs=2 num_shards=2 'out_dir=${paths.data_dir}/affordance/real_val'
 #   (object=partnet_mobility object.path=<folder>, or object.root=<folder> [object.ids=[...]])
+# The real training split (for train_affordance's real-data command), two collections of 5,760 pulls:
+#   python -m pipeline.collect_interactions object=real_train configs=6 num_shards=4 'out_dir=${paths.data_dir}/affordance/real_train_c6'
+#   python -m pipeline.collect_interactions object=real_train configs=6 num_shards=2 seed=1 'out_dir=${paths.data_dir}/affordance/real_train_c6_s1'
 defaults:
   - collect_interactions_schema
   - _self_
