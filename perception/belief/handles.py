@@ -69,8 +69,8 @@ def cut_heights(heights: np.ndarray, min_gap: float) -> np.ndarray:
 def split_by_handles(cloud: ObservedCloud, links: CandidateLinks, config: BeliefConfig) -> CandidateLinks:
     """``links`` with every segment whose front has rows of handles ``split_min_gap`` apart cut into one
     segment per row (module docstring). The pieces keep the link's label but no detections (those saw the
-    whole front, so their joints and types are not the piece's: ``sampling`` draws its joints from geometry); a piece with
-    fewer than ``min_segment_points`` points stays with its neighbour below (or above). Unchanged where
+    whole front, so their joints and types are not the piece's: ``sampling`` draws its joints from geometry);
+    a piece with fewer than ``min_segment_points`` points joins its neighbour. Unchanged where
     ``config.split_by_handles`` is off or no front qualifies."""
     if not config.split_by_handles:
         return links
