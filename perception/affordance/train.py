@@ -151,9 +151,9 @@ class InteractionDataset:
         return target, weight
 
 
-def train_affordance(dataset_dir: str | Path | Sequence[str | Path], out_dir: str | Path, model_cfg: UNetConfig = UNetConfig(),
-                     cfg: AffordanceTrainConfig = AffordanceTrainConfig(), device: str = "cpu",
-                     progress: bool = True) -> dict:
+def train_affordance(dataset_dir: str | Path | Sequence[str | Path], out_dir: str | Path,
+                     model_cfg: UNetConfig = UNetConfig(), cfg: AffordanceTrainConfig = AffordanceTrainConfig(),
+                     device: str = "cpu", progress: bool = True) -> dict:
     """Train (or resume) up to ``cfg.steps``; returns ``{"step", "losses", "seconds", "checkpoint"}``."""
     out_dir = Path(out_dir)
     data = InteractionDataset(dataset_dir, model_cfg.image_size)
