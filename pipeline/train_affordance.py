@@ -1,7 +1,7 @@
 """Train the PullH/PullV actionability U-Net on collected interactions (seeded, resumable, TensorBoard).
 
     python -m pipeline.train_affordance dataset=data/affordance/mixed_seed0
-    python -m pipeline.train_affordance 'dataset=[data/affordance/mixed_seed0_n120,data/affordance/real_train]'  # one set
+    python -m pipeline.train_affordance 'dataset=[data/affordance/mixed_seed0_n120,data/affordance/real_train_c6]'
 
 A list of datasets trains on all their frames as one set (concatenated in the given order); they must share
 the camera's optics.

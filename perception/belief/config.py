@@ -109,7 +109,8 @@ class BeliefConfig:
             if getattr(self, name) < 1:
                 raise ValueError(f"BeliefConfig.{name}={getattr(self, name)} must be >= 1")
         if not 0.0 <= self.handle_offset[0] < self.handle_offset[1]:
-            raise ValueError(f"BeliefConfig.handle_offset={self.handle_offset} must be (lo, hi) with 0 <= lo < hi (metres)")
+            raise ValueError(f"BeliefConfig.handle_offset={self.handle_offset} must be (lo, hi) with 0 <= lo < hi "
+                             "(metres)")
         for name in ("handle_radius", "handle_max_extent", "split_min_gap", "handle_inside"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"BeliefConfig.{name}={getattr(self, name)} must be > 0")

@@ -1,4 +1,4 @@
-"""Split a candidate link whose front carries handles at different heights into one link per handle.
+"""Split a candidate link whose front carries handles at different heights into one link per row of handles.
 
 At the detector's 128 px a closed drawer stacked on a door (or on another drawer) is one flat front: the
 gap between them is a few millimetres, under a pixel, and the detector's mask covers both. What the fused
@@ -36,7 +36,8 @@ def handle_heights(points: np.ndarray, normals: np.ndarray, viewer: np.ndarray, 
     rel = np.asarray(points, np.float64) - face.center
     pn, pu, pv = rel @ face.normal, rel @ face.u, rel @ face.v
     lo, hi = config.handle_offset
-    inside = (np.abs(pu) <= config.handle_inside * face.u_range[1]) & (np.abs(pv) <= config.handle_inside * face.v_range[1])
+    inside = ((np.abs(pu) <= config.handle_inside * face.u_range[1])
+              & (np.abs(pv) <= config.handle_inside * face.v_range[1]))
     keep = np.nonzero(inside & (pn > lo) & (pn < hi))[0]
     if len(keep) < config.handle_min_points:
         return np.zeros(0)
