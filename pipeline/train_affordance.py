@@ -17,7 +17,7 @@ from omegaconf import MISSING, OmegaConf
 import pipeline  # noqa: F401
 from perception.affordance.model import UNetConfig
 from perception.affordance.train import AffordanceTrainConfig
-from perception.detector.dataset import read_manifest
+from perception.detector.dataset import check_compatible
 from pipeline.files import write_config
 from pipeline.schemas import schema_of
 from pipeline.validate import ConfigError, check_at_least
@@ -54,8 +54,8 @@ def run(cfg) -> dict:
     datasets = [str(d) for d in cfg.dataset] if OmegaConf.is_list(cfg.dataset) else str(cfg.dataset)
     if not datasets:
         raise ConfigError("dataset=[]: give an interaction dataset directory (or a list of them)")
-    for d in [datasets] if isinstance(datasets, str) else datasets:
-        read_manifest(d, COLLECT_COMMAND)  # a missing or empty dataset fails before anything is written
+    # a missing, empty or mismatched dataset fails before anything is written
+    check_compatible([datasets] if isinstance(datasets, str) else datasets, COLLECT_COMMAND)
     torch.set_num_threads(check_at_least(cfg.num_threads, "num_threads", 1))
     out_dir = Path(cfg.out_dir)
     write_config(cfg, out_dir, "train_config.yaml")

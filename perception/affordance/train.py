@@ -27,7 +27,7 @@ from tqdm import tqdm
 from perception.affordance.model import ActionabilityUNet, UNetConfig
 from perception.checkpoint_io import CheckpointError, checkpoint_path, read_checkpoint, resume_checkpoint, save_atomic
 from perception.config_checks import check_at_least, check_positive
-from perception.detector.dataset import DatasetError, optics, read_manifest
+from perception.detector.dataset import DatasetError, check_compatible, dataset_hash
 from perception.detector.train import batch_indices
 
 KIND = "affordance"
@@ -76,16 +76,8 @@ class InteractionDataset:
 
     def __init__(self, root: str | Path | Sequence[str | Path], image_size: int):
         roots = [Path(root)] if isinstance(root, (str, Path)) else [Path(r) for r in root]
-        if not roots:
-            raise DatasetError("dataset=[]: give an interaction dataset directory (or a list of them)")
-        self.roots = roots
-        self.root = roots[0]
-        self.manifests = [read_manifest(r, COLLECT_COMMAND) for r in roots]
-        self.manifest = self.manifests[0]
-        for r, m in zip(roots[1:], self.manifests[1:]):
-            if optics(m) != optics(self.manifest):
-                raise DatasetError(f"dataset={r}: camera {optics(m)} differs from {optics(self.manifest)} of the "
-                                   f"first dataset {roots[0]}; collect them with the same camera.*")
+        self.manifests = check_compatible(roots, COLLECT_COMMAND)
+        self.root, self.manifest = roots[0], self.manifests[0]
         parts = {k: [] for k in ("rgb", "depth", "mask", "movable", "frame", "pixel", "primitive", "success")}
         offset = 0
         self.frames: list[dict] = []
@@ -105,12 +97,6 @@ class InteractionDataset:
         if self.rgb.shape[1:3] != (image_size, image_size):
             raise DatasetError(f"dataset={self.root}: images are {self.rgb.shape[1]}x{self.rgb.shape[2]}, the "
                                f"affordance model expects {image_size}x{image_size} (model.image_size)")
-
-    @property
-    def dataset_hash(self) -> str | list[str]:
-        """The manifests' config hashes: one root's hash (a string), or the list of them."""
-        hashes = [m["config_hash"] for m in self.manifests]
-        return hashes[0] if len(hashes) == 1 else hashes
 
     def __len__(self) -> int:
         return len(self.rgb)
@@ -158,7 +144,7 @@ def train_affordance(dataset_dir: str | Path | Sequence[str | Path], out_dir: st
     out_dir = Path(out_dir)
     data = InteractionDataset(dataset_dir, model_cfg.image_size)
     schedule = {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("checkpoint_every", "log_every")}
-    identity = {"train": schedule, "dataset_hash": data.dataset_hash}
+    identity = {"train": schedule, "dataset_hash": dataset_hash(data.manifests)}
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(cfg.seed)
         model = ActionabilityUNet(model_cfg).to(device).train()

@@ -226,19 +226,27 @@ class TrainingSet(torch.utils.data.Dataset):
         return part[j]
 
 
-def check_compatible(roots: Sequence[str | Path]) -> list[dict]:
-    """The manifests of ``roots`` (``read_manifest``), or ``DatasetError`` naming the first dataset whose camera
-    optics differ from the first one's (``TrainingSet``; cheap: reads the manifests only)."""
+def check_compatible(roots: Sequence[str | Path], command: str = "pipeline.render") -> list[dict]:
+    """The manifests of ``roots`` (``read_manifest``; ``command``: the stage that writes such datasets), or
+    ``DatasetError`` naming the first dataset whose camera optics differ from the first one's (one training
+    set; cheap: reads the manifests only)."""
     if not roots:
-        raise DatasetError("dataset=[]: give a render-stage directory (or a list of them)")
-    manifests = [read_manifest(r) for r in roots]
+        raise DatasetError("dataset=[]: give a dataset directory (or a list of them)")
+    manifests = [read_manifest(r, command) for r in roots]
     first = optics(manifests[0])
     for root, manifest in zip(roots[1:], manifests[1:]):
         if optics(manifest) != first:
             raise DatasetError(f"dataset={root}: camera {optics(manifest)} differs from {first} of the first "
                                f"dataset {roots[0]}; a training set's datasets must share the camera's "
-                               f"{', '.join(CAMERA_OPTICS)} (render them with the same camera.*)")
+                               f"{', '.join(CAMERA_OPTICS)} (make them with the same camera.*)")
     return manifests
+
+
+def dataset_hash(manifests: Sequence[dict]) -> str | list[str]:
+    """What a checkpoint records of its training set: one dataset's config hash (a string, as checkpoints
+    written before dataset lists), or the list of them."""
+    hashes = [m["config_hash"] for m in manifests]
+    return hashes[0] if len(hashes) == 1 else hashes
 
 
 def optics(manifest: dict) -> dict | None:

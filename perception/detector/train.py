@@ -25,7 +25,7 @@ from perception.checkpoint_io import CheckpointError, checkpoint_path, latest_ch
 from perception.config_checks import strict_dumps
 from perception.detector.checkpoint import KIND, checked_checkpoint, load_checkpoint, model_state
 from perception.detector.config import DetectorConfig, TrainConfig
-from perception.detector.dataset import ShardDataset, TrainingSet, collate, mirror
+from perception.detector.dataset import ShardDataset, TrainingSet, collate, dataset_hash, mirror
 from perception.detector.model import PartDetector
 
 
@@ -104,8 +104,7 @@ def train_detector(dataset_dir: str | Path | Sequence[str | Path], out_dir: str 
     # What a resumed run must share with the checkpoint (logging cadence may change between runs); one
     # dataset's hash stays a string (as checkpoints written before dataset lists).
     schedule = {k: v for k, v in dataclasses.asdict(cfg).items() if k not in ("checkpoint_every", "log_every", "image_every")}
-    hashes = [m["config_hash"] for m in data.manifests]
-    identity = {"train": schedule, "dataset_hash": hashes[0] if len(hashes) == 1 else hashes}
+    identity = {"train": schedule, "dataset_hash": dataset_hash(data.manifests)}
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(cfg.seed)
         model = PartDetector(model_cfg).to(device).train()

@@ -96,7 +96,7 @@ def test_interaction_datasets_concatenate_as_one_set(tmp_path):
     """A list of roots is one set: frames in order, indices offset per root, labels per frame kept; a root
     collected with other camera optics is refused by name."""
     from perception.affordance.train import InteractionDataset
-    from perception.detector.dataset import DatasetError
+    from perception.detector.dataset import DatasetError, dataset_hash
 
     a = InteractionDataset(_synthetic_dataset(tmp_path / "a"), 16)
     both = InteractionDataset([_synthetic_dataset(tmp_path / "a"), _synthetic_dataset(tmp_path / "b", frames=4)], 16)
@@ -104,7 +104,7 @@ def test_interaction_datasets_concatenate_as_one_set(tmp_path):
     assert sorted(set(both.frame.tolist())) == list(range(10))
     for i in (0, 5):
         assert all(torch.equal(x, y) for x, y in zip(a.labels(i, 1.5, 3.0, 0.1), both.labels(i, 1.5, 3.0, 0.1)))
-    assert isinstance(a.dataset_hash, str) and len(both.dataset_hash) == 2
+    assert isinstance(dataset_hash(a.manifests), str) and len(dataset_hash(both.manifests)) == 2
     cam = {"width": 16, "height": 16, "fovy_deg": 60.0, "near": 0.1, "far": 10.0}
     first = _synthetic_dataset(tmp_path / "c", config={"camera": cam})
     other = _synthetic_dataset(tmp_path / "d", config={"camera": {**cam, "fovy_deg": 40.0}})
