@@ -296,8 +296,9 @@ class POMCPOW:
                         onode = o
                         break
                 weight = exp(loglik(onode.obs, sp, action))  # the node's own observation
-                new = False
+                new, picked = False, True
             else:
+                picked = False
                 onode = anode.obs_children.get(obs)
                 new = onode is None
                 if new:
@@ -310,7 +311,7 @@ class POMCPOW:
             onode.rewards.append(reward)
             onode.dones.append(done)
             cum_w.append((cum_w[-1] if cum_w else 0.0) + weight)
-            if not new:  # ObsNode.sample_particle
+            if picked:  # ObsNode.sample_particle
                 total = cum_w[-1]
                 if total > 0.0:
                     i = min(bisect_right(cum_w, rand() * total), len(states) - 1)
@@ -382,10 +383,10 @@ class POMCPOW:
         anode.m_total += 1
         weight = math.exp(self.loglik(obs, sp, anode.action)) if self.continuous_obs else 1.0
         onode.push(sp, reward, done, weight)
-        if new:
-            return onode, sp, reward, done, True
-        sp, reward, done = onode.sample_particle(rng)
-        return onode, sp, reward, done, False
+        # G produced this very observation, so (s', r) is itself an exact draw given (h, a, o): continue
+        # with it rather than with a resample of B(hao), whose draws repeat early particles (a first
+        # unlucky reward at a terminal action would be re-drawn, not averaged out).
+        return onode, sp, reward, done, new
 
     def _rollout(self, state, depth: int, rng, leaf: BeliefNode) -> float:
         if depth <= 0:

@@ -135,6 +135,43 @@ def test_saturated_observation_widening_does_not_count_picks_as_generations():
     assert sum(len(o.states) for o in anode.obs_list) == 52  # the particles were still appended
 
 
+class Lottery:
+    """State 0 or 1; the one action ends the episode with reward 1 - s and always observes "none"."""
+
+    info = DomainInfo("lottery", 0.9, 3, (0.0, 1.0), False)
+    action_schema = ActionSchema((DiscreteChoice("a", ("open",)),))
+
+    def sample_initial_state(self, rng):
+        return 0
+
+    def step(self, s, a, rng):
+        return StepResult(s, "none", 1.0 - s, True)
+
+    def is_terminal(self, s):
+        return False
+
+    def obs_log_likelihood(self, obs, s, a):
+        return 0.0
+
+
+@pytest.mark.parametrize("path", ["_simulate", "_simulate_plain"])
+def test_a_matched_observation_continues_with_its_own_draw_not_a_resample(path):
+    """Regression: when G's observation matches an existing child exactly, (s', r) is itself an exact draw
+    given (h, a, o), so Q averages independent rewards. Resampling B(hao) instead re-drew the first
+    particle's reward (extended tiger: after 3 visits an Open could keep a first unlucky -10 at 0.85)."""
+    from planning.core.random_source import FastRandom
+
+    search = POMCPOW(Lottery(), POMCPOWConfig(num_sims=1, hpw=False))
+    assert search.plain or path == "_simulate"
+    root, rng = BeliefNode(), FastRandom(np.random.default_rng(0))
+    simulate = getattr(search, path)
+    simulate(1, root, rng)  # the first draw loses: reward 0, creates the "none" child
+    for _ in range(30):
+        simulate(0, root, rng)  # every later draw wins
+    (anode,) = root.actions
+    assert anode.n == 31 and anode.q == pytest.approx(30 / 31)
+
+
 @pytest.mark.parametrize("solver", ["pomcp", "pomcpow"])
 @pytest.mark.parametrize("rollout", ["random", "heuristic"])
 def test_search_never_plans_past_the_steps_left_in_the_episode(solver, rollout):
