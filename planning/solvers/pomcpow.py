@@ -6,7 +6,9 @@ this search with such a reward.
 
 Correctness note pinned by a test: a particle appended to an existing observation node is weighted by
 Z(o_node | s, a, s'), the likelihood of *that node's own* observation, not of the observation the
-simulation happened to generate.
+simulation happened to generate. One deviation from the paper, also pinned by a test: where the generated
+observation matches the child exactly, or the step ends the episode, the simulation continues with its own
+(s', r), not a resample of B(hao); only a non-terminal pick from a saturated C(ha) resamples.
 """
 from __future__ import annotations
 
@@ -311,7 +313,7 @@ class POMCPOW:
             onode.rewards.append(reward)
             onode.dones.append(done)
             cum_w.append((cum_w[-1] if cum_w else 0.0) + weight)
-            if picked:  # ObsNode.sample_particle
+            if picked and not done:  # ObsNode.sample_particle
                 total = cum_w[-1]
                 if total > 0.0:
                     i = min(bisect_right(cum_w, rand() * total), len(states) - 1)
@@ -360,7 +362,8 @@ class POMCPOW:
             onode = anode.pick_observation(rng)
             weight = math.exp(self.loglik(onode.obs, sp, anode.action))  # the node's own observation
             onode.push(sp, reward, done, weight)
-            sp, reward, done = onode.sample_particle(rng)
+            if not done:  # a terminal step has no continuation: its own (s', r) is an exact draw of r
+                sp, reward, done = onode.sample_particle(rng)
             # M(hao) counts only generations while widening is open: Sunberg & Kochenderfer (2018), the
             # POMCPOW algorithm increments M(hao) inside the |C(ha)| <= k_o N(ha)^alpha_o branch and
             # only samples o by M in the else branch (POMCPOW.jl likewise pushes to ``generated`` only

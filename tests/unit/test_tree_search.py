@@ -172,6 +172,23 @@ def test_a_matched_observation_continues_with_its_own_draw_not_a_resample(path):
     assert anode.n == 31 and anode.q == pytest.approx(30 / 31)
 
 
+def test_a_terminal_step_keeps_its_own_reward_when_widening_is_saturated():
+    """A pick from a saturated C(ha) resamples s' from the picked child (G's s' belongs to another reading),
+    but a step that ends the episode has no continuation: its reward is G's own, so Q averages the rewards
+    of independent draws instead of those of the picked child's particles."""
+    search = POMCPOW(TwoObservations(), POMCPOWConfig(num_sims=1, k_obs=1.0, alpha_obs=0.0))
+    node, anode = BeliefNode(), ActionNode(("go",))
+    rng = np.random.default_rng(0)
+    for state in (0, 1):  # two children, then widening is saturated
+        search._transition(node, anode, state, rng)
+        anode.n += 1
+    rewards = []
+    for _ in range(40):  # half of the picks land on child "0", whose particles earn 0
+        rewards.append(search._transition(node, anode, 1, rng)[2])
+        anode.n += 1
+    assert rewards == [1.0] * 40
+
+
 @pytest.mark.parametrize("solver", ["pomcp", "pomcpow"])
 @pytest.mark.parametrize("rollout", ["random", "heuristic"])
 def test_search_never_plans_past_the_steps_left_in_the_episode(solver, rollout):
