@@ -3,7 +3,7 @@
 Table I's LightDark1D cell has no exact optimum (continuous state and readings), so this study computes a
 reference: value iteration over Gaussian beliefs (mean m and standard deviation s of the agent's position)
 with the domain's own model -- a move shifts m by +-1, then one reading at the new position updates (m, s)
-as a Kalman step whose noise is the rms of s(y) over y ~ N(m, s^2); stop is worth 10 (2 P(|y| < 1) - 1).
+as a Kalman step whose noise is the rms of s(y) over y ~ N(m, s^2); stop earns +10 / -10 by P(|y| < 1).
 The resulting policy then acts on the project's own 1000-particle filter in the same episodes
 ``pipeline.evaluate`` runs (episode i of seed s from ``SeedSequence([s, i])``), reading m, s and P(|y| < 1)
 off the particles. No knob is fitted to any seed: the grids are fixed below and only set the DP's accuracy.
@@ -26,7 +26,8 @@ from scipy.special import ndtr
 from planning.core.belief import ParticleBelief
 from planning.core.simulate import episode_streams, run_episode
 from planning.core.updater import ParticleFilter, ParticleFilterConfig
-from planning.domains.lightdark1d import GOAL_RADIUS, LIGHT_POSITION, LightDark1D
+from planning.domains.lightdark1d import (CORRECT_REWARD, GOAL_RADIUS, INCORRECT_REWARD, LightDark1D,
+                                         observation_std)
 
 MEANS = np.arange(-16.0, 21.0 + 1e-9, 0.05)
 """Grid of belief means (position units); wide enough that no episode leaves it."""
@@ -49,10 +50,14 @@ def interp(tables: dict, name: str, m, log_s) -> np.ndarray:
             + (1 - a) * b * table[i, j + 1] + a * b * table[i + 1, j + 1])
 
 
+def stop_reward(inside):
+    """Expected reward of stopping when the position is inside the goal with probability ``inside``."""
+    return CORRECT_REWARD * inside + INCORRECT_REWARD * (1.0 - inside)
+
+
 def stop_value(m, s):
     """Expected reward of stopping with the position ~ N(m, s^2)."""
-    inside = ndtr((GOAL_RADIUS - m) / s) - ndtr((-GOAL_RADIUS - m) / s)
-    return 10.0 * (2.0 * inside - 1.0)
+    return stop_reward(ndtr((GOAL_RADIUS - m) / s) - ndtr((-GOAL_RADIUS - m) / s))
 
 
 def solve(discount: float = 0.9, means: np.ndarray = MEANS, log_stds: np.ndarray = LOG_STDS,
@@ -68,7 +73,7 @@ def solve(discount: float = 0.9, means: np.ndarray = MEANS, log_stds: np.ndarray
     for move in (-1, 1):
         m1 = m + move
         ys = m1[..., None] + s[..., None] * nodes
-        noise = np.sqrt(((np.abs(ys - LIGHT_POSITION) / math.sqrt(2.0) + 0.01) ** 2 * weights).sum(-1))
+        noise = np.sqrt((observation_std(ys) ** 2 * weights).sum(-1))
         s_post = 1.0 / np.sqrt(1.0 / s**2 + 1.0 / noise**2)
         spread = np.sqrt(np.maximum(s**2 - s_post**2, 0.0))  # std of the posterior mean over readings
         moves[move] = (m1[..., None] + spread[..., None] * nodes, np.log(s_post)[..., None])
@@ -96,7 +101,7 @@ class ReferencePolicy:
         w = belief.probabilities
         mean = float(w @ y)
         std = max(math.sqrt(float(w @ (y - mean) ** 2)), 1e-6)
-        stop = 10.0 * (2.0 * float(w[np.abs(y) < GOAL_RADIUS].sum()) - 1.0)
+        stop = stop_reward(float(w[np.abs(y) < GOAL_RADIUS].sum()))
         q_minus = float(interp(self.tables, "q_minus", mean, math.log(std)))
         q_plus = float(interp(self.tables, "q_plus", mean, math.log(std)))
         if stop >= max(q_minus, q_plus):

@@ -386,9 +386,8 @@ class POMCPOW:
         anode.m_total += 1
         weight = math.exp(self.loglik(obs, sp, anode.action)) if self.continuous_obs else 1.0
         onode.push(sp, reward, done, weight)
-        # G produced this very observation, so (s', r) is itself an exact draw given (h, a, o): continue
-        # with it rather than with a resample of B(hao), whose draws repeat early particles (a first
-        # unlucky reward at a terminal action would be re-drawn, not averaged out).
+        # G produced this very observation, so (s', r) is itself an exact draw given (h, a, o): continuing
+        # with it keeps Q an average of independent draws; a resample of B(hao) would repeat early particles.
         return onode, sp, reward, done, new
 
     def _rollout(self, state, depth: int, rng, leaf: BeliefNode) -> float:
