@@ -41,6 +41,7 @@ from pipeline.schemas import (CameraSchema, DetectorBeliefSchema, ObjectSchema, 
                               detector_belief_config, schema_of)
 from pipeline.validate import ConfigError, check_at_least
 from perception.assets.loader import load_partnet_mobility
+from perception.belief.motion import MotionFitConfig
 from perception.belief.oracle import OracleConfig
 from perception.observation.likelihood import ObservationModelConfig
 from perception.world.camera import CameraConfig
@@ -54,6 +55,7 @@ log = logging.getLogger(__name__)
 OracleSchema = schema_of(OracleConfig, "OracleSchema", __name__)
 DomainSchema = schema_of(ManipulationConfig, "DomainSchema", __name__)
 ObservationSchema = schema_of(ObservationModelConfig, "ObservationSchema", __name__)
+MotionFitSchema = schema_of(MotionFitConfig, "MotionFitSchema", __name__)
 _SETUP = EpisodeSetupConfig()
 
 
@@ -77,6 +79,7 @@ class PlanSchema:
     domain: DomainSchema = dataclasses.field(default_factory=DomainSchema)
     search: Any = dataclasses.field(default_factory=dict)
     observation: ObservationSchema = dataclasses.field(default_factory=ObservationSchema)  # eq. 11 on the cloud
+    motion_fit: MotionFitSchema = dataclasses.field(default_factory=MotionFitSchema)  # hypotheses from a pull's motion
     objects_dir: str = MISSING
     out_dir: str = MISSING
     resume: bool = True
@@ -182,6 +185,10 @@ def validate(c: dict) -> None:
     check_budget(name, settings)
     dataclass_with_tuples(ManipulationConfig, {**c["domain"], "task": c["task"]})
     dataclass_with_tuples(ObservationModelConfig, c["observation"])
+    fit = dataclass_with_tuples(MotionFitConfig, c["motion_fit"])
+    if fit.particles > 0 and c["domain"].get("backend") == "physics":
+        raise ConfigError("motion_fit.particles > 0 replaces hypotheses during an episode, which the physics "
+                          "backend's articulations cannot follow: add motion_fit.particles=0 to domain.backend=physics")
     _setup_config(c)
     _check_object(c)
     _check_belief(c)
@@ -239,7 +246,8 @@ def run_one(c: dict, episode: int, source, scorer=None, out: Path | None = None,
     draw = out is not None and episode < c["draw_episodes"]
     result = run_judged_episode(ep.domain, planner, ep.judge, agent_rng, keep_frames=draw,
                                 closest_particle=ep.closest_particle,
-                                observation=dataclass_with_tuples(ObservationModelConfig, c["observation"]))
+                                observation=dataclass_with_tuples(ObservationModelConfig, c["observation"]),
+                                motion_fit=dataclass_with_tuples(MotionFitConfig, c["motion_fit"]))
     if draw:
         from pipeline.episode_plot import draw_episode
 
@@ -256,6 +264,7 @@ def run_one(c: dict, episode: int, source, scorer=None, out: Path | None = None,
             "base_displacements": result.base_displacements, "true_particle_weight": result.true_particle_weight,
             "decision_seconds": result.planning_seconds, "update_seconds": result.update_seconds,
             "planning_seconds": float(sum(result.planning_seconds)), "simulations": 0, "depletions": result.depletions,
+            "refits": result.refits,
             "num_particles": ep.belief.num_particles, "num_links": ep.belief.num_links}
 
 

@@ -6,20 +6,27 @@ would see (``visibility``); the observed cloud is restricted to points the camer
 (newly exposed insides cannot be predicted by any particle). log Z = log N(d; 0, sigma^2) with d the
 configured distance (``ObservationModelConfig``: by default the 95th percentile over what changed from the
 fused before-cloud, ``changed``; or over every point, ``percentile``; or Hausdorff as in the paper).
+After a pull that moved a part, the least likely particles are replaced by the joint the motion shows and the
+part's segment by the points that moved with it (``motion_fit``; ``perception.belief.motion``).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from perception.belief.motion import FittedMotion, MotionFitConfig, fit_motion, refined_segment
 from perception.observation.likelihood import ObservationModel, ObservationModelConfig
 from perception.observation.scene import PredictedScene
 from perception.observation.visibility import PinholeCamera, VisibilityConfig, moved_visible_mask, seen_before_mask
 from planning.core.belief import ParticleBelief
 from robot.controllers import OPENS
 from robot.domain import ManipulationPOMDP
-from robot.kinematics import move
+from robot.kinematics import REVOLUTE, Joint, move
+
+FITTED_PULLS = ("PullH", "PullV")
+"""The actions after which the update fits the motion (``perception.belief.motion``): pulls, which move a part
+toward the camera as the fit assumes; a Push moves it away, an Open along the hypothesis it executes."""
 
 
 @dataclass
@@ -27,6 +34,8 @@ class CloudUpdateInfo:
     log_likelihoods: np.ndarray
     distances: np.ndarray | None
     depleted: bool
+    refit: list[int] = field(default_factory=list)
+    """Hypotheses whose joint of the acted-on link this update replaced by the pull's fitted motion."""
 
 
 class CloudUpdater:
@@ -38,10 +47,11 @@ class CloudUpdater:
     def __init__(self, domain: ManipulationPOMDP, camera: PinholeCamera, before_depth: np.ndarray,
                  observation: ObservationModelConfig = ObservationModelConfig(),
                  visibility: VisibilityConfig = VisibilityConfig(),
-                 amount_fractions: tuple[float, ...] = (0.0, 0.25, 0.5, 0.7, 0.8, 0.9, 1.0, 1.1)):
+                 amount_fractions: tuple[float, ...] = (0.0, 0.25, 0.5, 0.7, 0.8, 0.9, 1.0, 1.1),
+                 motion_fit: MotionFitConfig = MotionFitConfig()):
         self.domain, self.camera, self.before_depth = domain, camera, before_depth
         self.model, self.visibility = ObservationModel(observation), visibility
-        self.amount_fractions = amount_fractions
+        self.amount_fractions, self.motion_fit = amount_fractions, motion_fit
 
     def predicted_points(self, state) -> tuple[np.ndarray, np.ndarray]:
         """((n, 3) world points particle ``state`` predicts the execution camera sees, (n,) bool which of
@@ -90,9 +100,11 @@ class CloudUpdater:
         """Advance every particle by ``action`` and weight it by ``obs``; a depleted update (no particle
         explains ``obs``) keeps the prior weights and says so in the info."""
         states = [self.domain.step(s, action, rng).next_state for s in belief.particles]
-        distances = None
+        distances, fit = None, None
         if obs[0] == "cloud":
             link = int(action[0].split(":")[1])
+            if action[0].split(":")[0] in FITTED_PULLS and self.motion_fit.particles > 0:
+                fit = self._fit(belief, link, obs[1], rng)
             options = [self.amount_candidates(b, a, link) for b, a in zip(belief.particles, states)]
             flat = [c for group in options for c in group]
             loglik, distances = self.cloud_log_likelihood(obs[1], flat)
@@ -106,12 +118,57 @@ class CloudUpdater:
         else:
             loglik = np.array([self.domain.obs_log_likelihood(obs, s, action) for s in states])
         prior = np.log(np.maximum(belief.weights, 1e-300))
-        post = np.where(belief.weights > 0, prior + loglik, -np.inf)
+        refit = [] if fit is None else self._refit(fit, belief, states, prior, loglik, distances, link, obs[1], rng)
+        post = np.where((belief.weights > 0) | np.isin(np.arange(len(states)), refit), prior + loglik, -np.inf)
         depleted = not np.isfinite(post).any()
         if depleted:
-            return ParticleBelief(states, belief.weights.copy()), CloudUpdateInfo(loglik, distances, True)
+            return ParticleBelief(states, belief.weights.copy()), CloudUpdateInfo(loglik, distances, True, refit)
         weights = np.exp(post - post.max())
-        return ParticleBelief(states, weights), CloudUpdateInfo(loglik, distances, False)
+        return ParticleBelief(states, weights), CloudUpdateInfo(loglik, distances, False, refit)
+
+    def _fit(self, belief: ParticleBelief, link: int, cloud: np.ndarray, rng) -> FittedMotion | None:
+        """The joint a pull's ``cloud`` shows ``link`` moving about (``perception.belief.motion``), with the
+        link's segment refined to the points it shows moving with it (``domain.set_segment``); None when
+        the cloud shows no clear motion, or when particles share a hypothesis (here each particle is one)."""
+        ids = [s[0] for s in belief.particles]
+        if len(set(ids)) != len(ids):
+            return None
+        model = self.domain.model
+        points, segments = model.belief.points, model.belief.segments
+        observed = cloud[seen_before_mask(cloud, self.camera, self.before_depth, self.visibility)]
+        viewer = np.linalg.inv(self.camera.extrinsics)[:3, 3]
+        fit = fit_motion(points[segments[link]], points, observed, viewer, self.motion_fit, rng)
+        if fit is not None:
+            mask = refined_segment(fit, points, segments, link, observed, self.motion_fit)
+            if mask.sum() >= self.motion_fit.min_points and (mask != segments[link]).any():
+                self.domain.set_segment(link, mask)
+        return fit
+
+    def _refit(self, fit: FittedMotion, belief: ParticleBelief, states: list, prior: np.ndarray,
+               loglik: np.ndarray, distances: np.ndarray, link: int, cloud: np.ndarray, rng) -> list[int]:
+        """Replace the ``motion_fit.particles`` least likely particles' joint of ``link`` by ``fit``, in place:
+        their states (``states``), prior (the mean prior weight: a proposal from the data, not a survivor)
+        and likelihood under the same model. Returns the replaced particles' positions."""
+        model = self.domain.model
+        kind = fit.joint_type  # the same indices as robot.kinematics
+        same = [model.joints[i][link].upper for i in range(model.num_particles) if model.joints[i][link].kind == kind]
+        upper = max(same) if same else (np.pi / 2 if kind == REVOLUTE else 0.5)
+        slots = list(np.argsort(prior + loglik, kind="stable")[:min(self.motion_fit.particles, len(states))])
+        new_states = []
+        for n, j in enumerate(slots):
+            origin = fit.origin
+            if kind == REVOLUTE and n > 0:  # the first keeps the fit; the others spread its uncertainty
+                shift = rng.normal(0.0, self.motion_fit.jitter, 3)
+                origin = origin + shift - (shift @ fit.axis) * fit.axis
+            i, q, held, base, _ = belief.particles[j]
+            self.domain.set_joint(i, link, Joint(kind, fit.axis, origin, 0.0, float(max(upper, fit.amount))), 0.0)
+            new_states.append((i, q[:link] + (float(fit.amount),) + q[link + 1:], held, base, False))
+        new_loglik, new_distances = self.cloud_log_likelihood(cloud, new_states)
+        live = belief.weights > 0
+        mean_prior = np.log(np.maximum(belief.weights[live].mean() if live.any() else 1.0, 1e-300))
+        for j, state, ll, d in zip(slots, new_states, new_loglik, new_distances):
+            states[j], prior[j], loglik[j], distances[j] = state, mean_prior, ll, d
+        return [int(j) for j in slots]
 
 
 def learn_open_limits(domain: ManipulationPOMDP, link: int, fractions: list[float], states: list) -> None:

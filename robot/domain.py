@@ -102,6 +102,28 @@ class ManipulationPOMDP:
         np.add.at(weights, [s[0] for s in belief.particles], belief.probabilities)
         self.sampler.set_open_weights(weights)
 
+    def set_joint(self, i: int, link: int, joint, current: float) -> None:
+        """Replace hypothesis ``i``'s joint of ``link`` (a ``kinematics.Joint``; ``current`` its value at the
+        observed pose) with everything derived from it; the kinematic backend only."""
+        if self._physics is not None:
+            raise ValueError("ManipulationPOMDP.set_joint: the physics backend holds its own articulations")
+        self.model.set_joint(i, link, joint, current)
+        self._holds[i, link] = holding_limit(joint, *self._inertials[link], self.config.hold_force,
+                                             self.config.hold_gravity_factor)
+
+    def set_segment(self, link: int, mask: np.ndarray) -> None:
+        """Replace ``link``'s segment (``mask`` (N,) bool over the belief's points) with everything derived
+        from it: its face, grasp cells, keypoints, mass and every hypothesis' holding limit; kinematic backend."""
+        if self._physics is not None:
+            raise ValueError("ManipulationPOMDP.set_segment: the physics backend holds its own articulations")
+        self.model.set_segment(link, mask)
+        self.sampler.refresh_link(link)
+        cfg = self.config
+        self._inertials[link] = self.model.link_inertial(link, cfg.part_density, cfg.part_thickness)
+        for i in range(self.model.num_particles):
+            self._holds[i, link] = holding_limit(self.model.joints[i][link], *self._inertials[link], cfg.hold_force,
+                                                 cfg.hold_gravity_factor)
+
     def initial_state(self, i: int) -> tuple:
         return (i, tuple(float(v) for v in self.model.current[i]), False, 0.0, False)
 

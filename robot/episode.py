@@ -30,6 +30,8 @@ class JudgedEpisode:
     update_seconds: list = field(default_factory=list)
     frames: list = field(default_factory=list)
     depletions: int = 0
+    refits: int = 0
+    """Updates that replaced hypotheses by a pull's fitted motion (``CloudUpdater.motion_fit``)."""
 
 
 LOSS_REASONS = ("perception_miss", "drag", "opened_not_placed", "wrong_open", "no_open_tried", "out_of_steps")
@@ -61,11 +63,13 @@ def initial_belief(domain: ManipulationPOMDP) -> ParticleBelief:
 
 def run_judged_episode(domain: ManipulationPOMDP, planner, judge: SapienJudge, agent_rng: np.random.Generator,
                        updater: CloudUpdater | None = None, keep_frames: bool = False,
-                       closest_particle: int | None = None, observation=None) -> JudgedEpisode:
-    """Plan, act in ``judge``, update, until done or the domain's ``max_steps``; ``observation``: the
-    ``ObservationModelConfig`` of the default cloud updater (None: its defaults)."""
+                       closest_particle: int | None = None, observation=None, motion_fit=None) -> JudgedEpisode:
+    """Plan, act in ``judge``, update, until done or the domain's ``max_steps``; ``observation`` and
+    ``motion_fit``: the ``ObservationModelConfig`` and ``MotionFitConfig`` of the default cloud updater (None:
+    their defaults)."""
     if updater is None:
-        extra = {} if observation is None else {"observation": observation}
+        extra = {name: value for name, value in (("observation", observation), ("motion_fit", motion_fit))
+                 if value is not None}
         updater = CloudUpdater(domain, domain.model.belief.camera(0), judge.first.depth, **extra)
     belief, out = initial_belief(domain), JudgedEpisode()
     if keep_frames:
@@ -96,6 +100,7 @@ def run_judged_episode(domain: ManipulationPOMDP, planner, judge: SapienJudge, a
         belief, info = updater.update(belief, action, outcome.observation, agent_rng)
         out.update_seconds.append(time.perf_counter() - t0)
         out.depletions += int(info.depleted)
+        out.refits += int(bool(info.refit))
         if closest_particle is not None:
             out.true_particle_weight.append(float(belief.probabilities[closest_particle]))
     return out

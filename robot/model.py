@@ -5,6 +5,8 @@ metres and radians throughout.
 """
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from perception.belief.particles import KinematicBelief
@@ -47,22 +49,48 @@ class ArticulatedModel:
         """Per link, the area (m^2) and world centre (3,) of its front face's box (the points' extent in the
         face plane), for its mass and weight (``link_inertial``)."""
         for j in range(k):
-            pts = belief.points[belief.segments[j]]
-            axes, centre = _frame(pts, viewer)
-            local = (pts - centre) @ axes.T
-            lo, hi = local.min(axis=0), local.max(axis=0)
-            corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-            self.keypoints.append(corners @ axes + centre)
-            self.face_areas.append(float((hi[0] - lo[0]) * (hi[1] - lo[1])))
-            self.face_centres.append(centre + (0.5 * (lo[:2] + hi[:2])) @ axes[:2])
-            self.normals.append(axes[2])
-            self.grasp_cells.append(self._cells(pts, local, lo, hi))
-            cell = np.clip(((local[:, :2] - lo[:2]) / np.maximum(hi[:2] - lo[:2], 1e-9) * GRASP_GRID).astype(int),
-                           0, GRASP_GRID - 1)
-            self.point_cells.append(cell[:, 0] * GRASP_GRID + cell[:, 1])
-            self.default_grasp.append(pts[np.argmin(np.linalg.norm(local[:, :2], axis=1))])
+            for store, value in zip(self._per_link, self._link_geometry(j, viewer)):
+                store.append(value)
+        self._index_kinds()
+
+    @property
+    def _per_link(self) -> tuple[list, ...]:
+        return (self.keypoints, self.face_areas, self.face_centres, self.normals, self.grasp_cells,
+                self.point_cells, self.default_grasp)
+
+    def _link_geometry(self, j: int, viewer: np.ndarray) -> tuple:
+        """Link ``j``'s entries of ``_per_link``, from its segment's points."""
+        pts = self.belief.points[self.belief.segments[j]]
+        axes, centre = _frame(pts, viewer)
+        local = (pts - centre) @ axes.T
+        lo, hi = local.min(axis=0), local.max(axis=0)
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        cell = np.clip(((local[:, :2] - lo[:2]) / np.maximum(hi[:2] - lo[:2], 1e-9) * GRASP_GRID).astype(int),
+                       0, GRASP_GRID - 1)
+        return (corners @ axes + centre, float((hi[0] - lo[0]) * (hi[1] - lo[1])),
+                centre + (0.5 * (lo[:2] + hi[:2])) @ axes[:2], axes[2], self._cells(pts, local, lo, hi),
+                cell[:, 0] * GRASP_GRID + cell[:, 1], pts[np.argmin(np.linalg.norm(local[:, :2], axis=1))])
+
+    def set_segment(self, link: int, mask: np.ndarray) -> None:
+        """Replace ``link``'s segment by ``mask`` (N,) bool over the belief's points, in a copy of the belief
+        (the episode's own stays as observed), and that link's geometry."""
+        segments = self.belief.segments.copy()
+        segments[link] = np.asarray(mask, bool)
+        self.belief = dataclasses.replace(self.belief, segments=segments)
+        viewer = np.linalg.inv(self.belief.extrinsics)[:, :3, 3].mean(axis=0)
+        for store, value in zip(self._per_link, self._link_geometry(link, viewer)):
+            store[link] = value
+
+    def _index_kinds(self) -> None:
+        m, k = self.num_particles, self.num_links
         self.by_kind = {kind: [[i for i in range(m) if self.joints[i][j].kind == kind] for j in range(k)]
                         for kind in (PRISMATIC, REVOLUTE)}
+
+    def set_joint(self, particle: int, link: int, joint: Joint, current: float) -> None:
+        """Replace hypothesis ``particle``'s joint of ``link``; ``current``: its value at the observed pose."""
+        self.joints[particle][link] = joint
+        self.current[particle, link] = current
+        self._index_kinds()
 
     @staticmethod
     def _cells(points: np.ndarray, local: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -122,19 +150,26 @@ class ActionSampler:
     def __init__(self, model: ArticulatedModel, point_scores: np.ndarray | None = None, mix: float = 0.7):
         if not 0 <= mix <= 1:
             raise ValueError(f"ActionSampler.mix={mix} must be in [0, 1]")
-        self.model, self.mix, self.cumulative = model, mix, []
+        self.model, self.mix = model, mix
         self.open_cumulative: dict[tuple[int, int], tuple[list[int], np.ndarray]] = {}
-        if point_scores is None:
-            self.cumulative = [None] * model.num_links
-            return
-        scores = np.asarray(point_scores, np.float64)
-        if scores.shape != (len(model.belief.points),):
-            raise ValueError(f"ActionSampler: {scores.shape} scores for {len(model.belief.points)} belief points")
-        for k, cells in enumerate(model.point_cells):
-            total = np.bincount(cells, scores[model.belief.segments[k]], minlength=GRASP_GRID ** 2)
-            count = np.bincount(cells, minlength=GRASP_GRID ** 2)
-            mean = np.where(count > 0, total / np.maximum(count, 1), 0.0)
-            self.cumulative.append(np.cumsum(mean) / mean.sum() if mean.sum() > 0 else None)
+        self.scores = None if point_scores is None else np.asarray(point_scores, np.float64)
+        if self.scores is not None and self.scores.shape != (len(model.belief.points),):
+            raise ValueError(f"ActionSampler: {self.scores.shape} scores for {len(model.belief.points)} belief points")
+        self.cumulative = [self._grasp_cumulative(k) for k in range(model.num_links)]
+
+    def _grasp_cumulative(self, k: int) -> np.ndarray | None:
+        """Link ``k``'s cumulative grasp-cell distribution from the scores (None: uniform grasps)."""
+        if self.scores is None:
+            return None
+        cells = self.model.point_cells[k]
+        total = np.bincount(cells, self.scores[self.model.belief.segments[k]], minlength=GRASP_GRID ** 2)
+        count = np.bincount(cells, minlength=GRASP_GRID ** 2)
+        mean = np.where(count > 0, total / np.maximum(count, 1), 0.0)
+        return np.cumsum(mean) / mean.sum() if mean.sum() > 0 else None
+
+    def refresh_link(self, k: int) -> None:
+        """Rebuild link ``k``'s grasp distribution after its segment changed (``ArticulatedModel.set_segment``)."""
+        self.cumulative[k] = self._grasp_cumulative(k)
 
     def set_open_weights(self, weights: np.ndarray | None) -> None:
         """(M,) weights of the particles (None: uniform) for the Open controllers' hypothesis draws."""

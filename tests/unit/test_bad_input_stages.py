@@ -137,6 +137,8 @@ ROWS = [
     ("plan", ["solver.name=bogus"], ValueError, r"unknown solver 'bogus'; valid solvers: .*strug"),
     ("plan", ["num_particles=0"], ValueError, r"OracleConfig\.num_particles=0"),
     ("plan", ["seed=-1"], ValueError, r"seed=-1: must be an integer >= 0"),
+    ("plan", ["domain.backend=physics"], ValueError, r"add motion_fit\.particles=0 to domain\.backend=physics"),
+    ("plan", ["motion_fit.particles=-1"], ValueError, r"MotionFitConfig\.particles=-1 must be >= 0"),
     ("plan", ["belief=detector", "detector.checkpoint=null"], ValueError, r"belief=detector needs detector\.checkpoint"),
     ("plan", ["belief=detector", "detector.checkpoint={tmp}/no.pt"], FileNotFoundError, r"detector\.checkpoint="),
     ("plan", ["belief=detector", "detector.checkpoint={tmp}/no.pt", "detector.views=0"], ValueError,
