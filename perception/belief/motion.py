@@ -22,8 +22,9 @@ class MotionFitConfig:
     """When and how a pull's cloud gives a joint hypothesis (``fit_motion``)."""
 
     particles: int = 5
-    """How many of the least likely particles an update replaces by the fitted joint (0: off); a quarter of
-    the plan stage's 20 (chosen on the real training objects: docs/results.md, "hypotheses from the pull")."""
+    """How many of the least likely particles an update replaces by the fitted joint (0: off): a quarter of
+    the plan stage's 20, the one value tried (on the real training objects: docs/results.md, issue 21's
+    fourth step)."""
     change_radius: float = 0.015
     """An observed point farther than this (m) from every before point has moved (the observation model's
     ``change_radius``: above the 1 cm voxels' sampling gaps)."""
