@@ -41,7 +41,8 @@ class ArticulatedModel:
                               float(belief.lower[i, j]), float(belief.upper[i, j])) for j in range(k)]
                        for i in range(m)]
         self.current = belief.current.copy()
-        viewer = np.linalg.inv(belief.extrinsics)[:, :3, 3].mean(axis=0)
+        self.viewer = np.linalg.inv(belief.extrinsics)[:, :3, 3].mean(axis=0)
+        """(3,) world position the views were taken from, on average (orients each face's normal)."""
         self.keypoints, self.normals, self.grasp_cells, self.default_grasp = [], [], [], []
         self.point_cells: list[np.ndarray] = []
         """Per link, the flat grasp cell (a * GRASP_GRID + b) of each of its points (belief order)."""
@@ -49,7 +50,7 @@ class ArticulatedModel:
         """Per link, the area (m^2) and world centre (3,) of its front face's box (the points' extent in the
         face plane), for its mass and weight (``link_inertial``)."""
         for j in range(k):
-            for store, value in zip(self._per_link, self._link_geometry(j, viewer)):
+            for store, value in zip(self._per_link, self._link_geometry(j)):
                 store.append(value)
         self._index_kinds()
 
@@ -58,10 +59,10 @@ class ArticulatedModel:
         return (self.keypoints, self.face_areas, self.face_centres, self.normals, self.grasp_cells,
                 self.point_cells, self.default_grasp)
 
-    def _link_geometry(self, j: int, viewer: np.ndarray) -> tuple:
+    def _link_geometry(self, j: int) -> tuple:
         """Link ``j``'s entries of ``_per_link``, from its segment's points."""
         pts = self.belief.points[self.belief.segments[j]]
-        axes, centre = _frame(pts, viewer)
+        axes, centre = _frame(pts, self.viewer)
         local = (pts - centre) @ axes.T
         lo, hi = local.min(axis=0), local.max(axis=0)
         corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
@@ -77,8 +78,7 @@ class ArticulatedModel:
         segments = self.belief.segments.copy()
         segments[link] = np.asarray(mask, bool)
         self.belief = dataclasses.replace(self.belief, segments=segments)
-        viewer = np.linalg.inv(self.belief.extrinsics)[:, :3, 3].mean(axis=0)
-        for store, value in zip(self._per_link, self._link_geometry(link, viewer)):
+        for store, value in zip(self._per_link, self._link_geometry(link)):
             store[link] = value
 
     def _index_kinds(self) -> None:

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from perception.detector.refine import plane_inliers
+
 PRISMATIC, REVOLUTE = 0, 1  # indices into perception.belief.particles.JOINT_TYPES
 
 
@@ -33,7 +35,7 @@ class MotionFitConfig:
     min_points: int = 50
     """Fewest changed points near the segment, and plane inliers on each side, for a fit."""
     inlier_distance: float = 0.005
-    """RANSAC plane tolerance, metres."""
+    """RANSAC plane tolerance, metres (``perception.detector.refine.plane_inliers``)."""
     iterations: int = 200
     """RANSAC triples per plane."""
     revolute_min_deg: float = 1.5
@@ -80,21 +82,11 @@ def _plane(points: np.ndarray, config: MotionFitConfig, rng: np.random.Generator
            viewer: np.ndarray) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
     """(unit normal toward ``viewer``, centroid of the inliers, inlier count, the inliers) of the dominant
     plane of ``points``."""
-    best, best_count = None, -1
-    for a, b, c in rng.integers(0, len(points), size=(config.iterations, 3)):
-        n = np.cross(points[b] - points[a], points[c] - points[a])
-        norm = np.linalg.norm(n)
-        if norm < 1e-12:
-            continue
-        inliers = np.abs((points - points[a]) @ (n / norm)) < config.inlier_distance
-        if inliers.sum() > best_count:
-            best, best_count = inliers, int(inliers.sum())
-    if best is None:
-        return np.zeros(3), points.mean(axis=0), 0, points[:0]
+    best = plane_inliers(points, config.iterations, config.inlier_distance, rng)
     on = points[best]
     centre = on.mean(axis=0)
     normal = np.linalg.svd(on - centre, full_matrices=False)[2][2]
-    return (normal if (viewer - centre) @ normal >= 0 else -normal), centre, best_count, on
+    return (normal if (viewer - centre) @ normal >= 0 else -normal), centre, len(on), on
 
 
 def _snap(axis: np.ndarray, normal: np.ndarray, max_deg: float) -> np.ndarray:

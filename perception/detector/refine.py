@@ -81,16 +81,18 @@ class PartFrame:
     handle: np.ndarray | None = None
 
 
-def _plane_inliers(points: np.ndarray, cfg: RefineConfig, rng: np.random.Generator) -> np.ndarray:
-    """Boolean mask of the points on the plane with the most inliers among ``cfg.iterations`` triples."""
+def plane_inliers(points: np.ndarray, iterations: int, inlier_distance: float,
+                  rng: np.random.Generator) -> np.ndarray:
+    """Boolean mask of the (N, 3) ``points`` within ``inlier_distance`` (m) of the plane with the most inliers
+    among ``iterations`` random triples (RANSAC); all of them when every triple is degenerate."""
     best, best_count = None, -1
-    triples = rng.integers(0, len(points), size=(cfg.iterations, 3))
+    triples = rng.integers(0, len(points), size=(iterations, 3))
     for a, b, c in triples:
         n = np.cross(points[b] - points[a], points[c] - points[a])
         norm = np.linalg.norm(n)
         if norm < 1e-9:
             continue
-        inliers = np.abs((points - points[a]) @ (n / norm)) < cfg.inlier_distance
+        inliers = np.abs((points - points[a]) @ (n / norm)) < inlier_distance
         count = int(inliers.sum())
         if count > best_count:
             best, best_count = inliers, count
@@ -105,7 +107,7 @@ def part_frame(points: np.ndarray, cfg: RefineConfig, rng: np.random.Generator,
     points, colors = points[valid], None if colors is None else colors[valid]
     if len(points) < cfg.min_points:
         return None
-    on_plane = _plane_inliers(points, cfg, rng)
+    on_plane = plane_inliers(points, cfg.iterations, cfg.inlier_distance, rng)
     plane = points[on_plane]
     if len(plane) < 3:
         return None
